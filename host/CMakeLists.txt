@@ -1,0 +1,16 @@
+# Host side: the `emask` CLI (and later the viewer). OpenCV is allowed here.
+find_package(CLI11 REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+
+# Everything but main() lives in a library so tests can link it.
+add_library(emask_host STATIC
+  src/cli/protocol_command.cpp
+)
+target_include_directories(emask_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(emask_host
+  PUBLIC emask::protocol CLI11::CLI11 ${OpenCV_LIBS}
+  PRIVATE emask_warnings)
+
+add_executable(emask src/main.cpp)
+target_compile_definitions(emask PRIVATE EMASK_VERSION="${PROJECT_VERSION}")
+target_link_libraries(emask PRIVATE emask_host emask_warnings)

@@ -1,0 +1,12 @@
+// Registration of the `emask` subcommands. Each subcommand lives in its own
+// file and adds itself to the CLI11 app; main() only wires them together.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace emask::host {
+
+// `emask protocol descriptor|capacity|selftest`
+void add_protocol_command(CLI::App& app);
+
+}  // namespace emask::host

@@ -1,0 +1,21 @@
+# Tests: GoogleTest unit tests, fuzzers, benchmarks (and later HIL suites).
+# Labels: unit, fuzz, bench, lint (later: hil, kernel).
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# The fuzzers are built in every configuration: as libFuzzer binaries in the
+# fuzz preset, as corpus replayers elsewhere.
+add_subdirectory(fuzz)
+
+if(EMASK_FUZZ)
+  return()  # a fuzz build registers nothing but the fuzzers
+endif()
+
+# support/ holds shared test helpers (synthetic images, ground truth).
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/support/CMakeLists.txt)
+  add_subdirectory(support)
+endif()
+add_subdirectory(protocol)
+add_subdirectory(tracker)
+add_subdirectory(bench)
+add_subdirectory(lint)

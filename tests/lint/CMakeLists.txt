@@ -1,0 +1,11 @@
+# clang-format cleanliness of every first-party C++ file, as a CTest test so
+# that ./scripts/test fails on unformatted code.
+find_program(CLANG_FORMAT NAMES clang-format-14 clang-format)
+if(CLANG_FORMAT)
+  add_test(NAME clang_format
+    COMMAND ${CMAKE_COMMAND} -DCLANG_FORMAT=${CLANG_FORMAT} -DROOT=${PROJECT_SOURCE_DIR}
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_format.cmake)
+  set_tests_properties(clang_format PROPERTIES LABELS lint)
+else()
+  message(WARNING "clang-format not found: the formatting check is not registered")
+endif()

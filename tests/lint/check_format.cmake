@@ -1,0 +1,17 @@
+# Runs clang-format --dry-run -Werror over the first-party sources.
+set(dirs protocol tracker drivers firmware host tests)
+set(files)
+foreach(d IN LISTS dirs)
+  file(GLOB_RECURSE found "${ROOT}/${d}/*.cpp" "${ROOT}/${d}/*.hpp" "${ROOT}/${d}/*.h" "${ROOT}/${d}/*.cc")
+  list(APPEND files ${found})
+endforeach()
+list(LENGTH files n)
+if(n EQUAL 0)
+  message(FATAL_ERROR "no sources found under ${ROOT}")
+endif()
+execute_process(COMMAND ${CLANG_FORMAT} --dry-run -Werror --style=file ${files}
+  RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "clang-format: these files are not formatted (run clang-format -i):\n${err}")
+endif()
+message(STATUS "clang-format: ${n} files clean")
