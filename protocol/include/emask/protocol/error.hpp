@@ -56,6 +56,7 @@ public:
     const T* operator->() const { return &std::get<0>(v_); }
     T& operator*() & { return value(); }
     const T& operator*() const& { return value(); }
+    T&& operator*() && { return std::move(*this).value(); }
 
     // Precondition: !ok().
     const DecodeError& error() const { return std::get<1>(v_); }
