@@ -14,6 +14,12 @@ int main(int argc, char** argv) {
 
     // Each add_*_command is defined in its own file; see commands.hpp.
     // (Registered here as the device classes arrive.)
+    emask::hw::add_can_command(app);
+    emask::hw::add_turntable_command(app);
+    emask::hw::add_camera_command(app);
+    emask::hw::add_gpio_command(app);
+    emask::hw::add_light_command(app);
+    emask::hw::add_hid_command(app);
 
     try {
         app.parse(argc, argv);
