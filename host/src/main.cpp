@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
     app.set_version_flag("--version", EMASK_VERSION);
 
     emask::host::add_protocol_command(app);
+    emask::host::add_track_command(app);
 
     try {
         app.parse(argc, argv);

@@ -9,4 +9,7 @@ namespace emask::host {
 // `emask protocol descriptor|capacity|selftest`
 void add_protocol_command(CLI::App& app);
 
+// `emask track --frames ... (--init spots.csv | --auto N) --out tracks.csv`
+void add_track_command(CLI::App& app);
+
 }  // namespace emask::host

@@ -50,6 +50,9 @@ struct Spot {
     double roundness = 0;           // minor/major RMS axis ratio in [0,1]; 1 = round
     std::uint8_t iterations = 0;    // centroid iterations used this frame
     std::uint32_t frames_lost = 0;  // consecutive frames lost (0 when found)
+    // Extensions (appended so that existing aggregate initialisers still compile).
+    double snr = 0;                 // matched-filter signal-to-noise ratio of this measurement (0 when lost)
+    std::uint32_t frames_seen = 0;  // frames this spot was found in, in total
 };
 
 struct TrackerConfig {
@@ -74,6 +77,24 @@ struct TrackerConfig {
     int min_area_px = 3;
     int max_area_px = 2500;
     double min_roundness = 0.4;
+
+    // Extensions (appended; defaults keep the behaviour documented in docs/tracker.md).
+    // Gaussian weight width relative to the spot's measured (pixel-integrated)
+    // RMS width; 1 = matched filter. See docs/tracker.md for the efficiency study.
+    double weight_sigma_factor = 1.25;
+    double min_weight_sigma_px = 0.8;    // the weight never gets narrower than this, px
+    double initial_spot_sigma_px = 1.5;  // assumed RMS width of a spot not yet measured, px
+    // A measurement must reach this matched-filter SNR to count as found.
+    double min_snr = 5.0;
+    // Shape validation against the running size (ratio of RMS widths).
+    double max_size_ratio = 2.0;
+    // Correct the pixel-phase S-curve of small spots (see docs/tracker.md).
+    bool correct_pixel_phase = true;
+    // Detection: a component with more than this fraction of its light in one
+    // pixel is a hot pixel or a glint, not a spot.
+    double max_peak_fraction = 0.5;
+    // Detection tile size for the background/noise map, px.
+    int detect_tile_px = 128;
 };
 
 enum class TrackerError : std::uint8_t {
@@ -85,6 +106,26 @@ enum class TrackerError : std::uint8_t {
 };
 
 const char* to_string(TrackerError error) noexcept;
+
+// Check operator seeds without changing any tracker: kTooManySeeds is never
+// returned here; kDuplicateId for a repeated id; kBadCoordinate for a
+// non-finite coordinate or one outside [-0.5, width-0.5) x [-0.5, height-0.5).
+// bad_index (if given) receives the index of the first offending seed.
+TrackerError check_seeds(std::span<const Seed> seeds, int width, int height,
+                         std::size_t* bad_index = nullptr) noexcept;
+
+// Statistics of the last detect_and_seed() call (for logs and tests).
+struct DetectionStats {
+    std::size_t components = 0;         // connected components above the threshold
+    std::size_t rejected_area = 0;      // too small (hot pixels) or too large
+    std::size_t rejected_shape = 0;     // not round enough (irregular glints)
+    std::size_t rejected_peak = 0;      // too much light in one pixel (hot pixels, glints)
+    std::size_t rejected_centroid = 0;  // centroid did not converge or duplicated another
+    std::size_t accepted = 0;           // candidates that passed every test
+    std::size_t overflow_runs = 0;      // run-length buffer overflowed: counted, never silent
+    double background_dn = 0;           // median of the tile backgrounds
+    double noise_dn = 0;                // median of the tile noise sigmas
+};
 
 class Tracker {
 public:
@@ -105,8 +146,12 @@ public:
     TrackerError set_seeds(std::span<const Seed> seeds, std::size_t* bad_index = nullptr);
 
     // Detect spots over the whole frame and seed them with ids 0..n-1 in
-    // raster order of their centroids (row-major). Returns the number seeded
-    // (at most max_spots).
+    // raster order of their centroids (row-major: the row of the centroid's
+    // nearest pixel, then x). Returns the number seeded (at most max_spots;
+    // the brightest are kept). Replaces the tracked set, also when nothing is
+    // found. A frame larger than reserve() was told grows the scratch
+    // (allocates) rather than failing: call reserve() first in real time.
+    // detection_stats() tells what was rejected and why.
     std::size_t detect_and_seed(Gray8View frame);
     std::size_t detect_and_seed(Gray16View frame);
 
@@ -118,6 +163,13 @@ public:
 
     std::span<const Spot> spots() const noexcept;
     const TrackerConfig& config() const noexcept;
+
+    // What the last detect_and_seed() found and rejected.
+    const DetectionStats& detection_stats() const noexcept;
+
+    // Same as the free function check_seeds().
+    static TrackerError check_seeds(std::span<const Seed> seeds, int width, int height,
+                                    std::size_t* bad_index = nullptr) noexcept;
 
 private:
     struct Impl;
