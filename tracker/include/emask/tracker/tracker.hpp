@@ -62,7 +62,7 @@ struct TrackerConfig {
     int min_window_radius_px = 2;
     int max_window_radius_px = 24;
     // Iterate the first moment until the shift is below epsilon or K passes.
-    double epsilon_px = 0.002;
+    double epsilon_px = 0.01;
     int max_iterations = 10;
     // Tracking: constant-velocity prediction and search around it.
     double search_radius_px = 12.0;
