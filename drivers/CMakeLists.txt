@@ -2,7 +2,7 @@
 # chosen at run time from board-config URLs (see docs/drivers.md).
 # Device side: no OpenCV.
 #
-#   emask_drivers_base     Status/Expected, device URLs, UniqueFd, clock
+#   emask_drivers_base     Status/Expected, device URLs, UniqueFd, clock, sim sockets
 #   emask_drivers_FOO      one library per device class, in src/FOO/
 #   emask::drivers         all of the above
 find_package(PkgConfig REQUIRED)
@@ -10,9 +10,10 @@ find_package(CLI11 REQUIRED)
 
 add_library(emask_drivers_base STATIC
   src/status.cpp
-  src/device_url.cpp)
+  src/device_url.cpp
+  src/sim_socket.cpp)
 target_include_directories(emask_drivers_base PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(emask_drivers_base PRIVATE emask_warnings)
+target_link_libraries(emask_drivers_base PUBLIC emask_protocol_sim PRIVATE emask_warnings)
 
 add_library(emask_drivers INTERFACE)
 add_library(emask::drivers ALIAS emask_drivers)

@@ -5,6 +5,7 @@
 #   emask_protocol_hid      USB-HID reports and report descriptor
 #   emask_protocol_canopen  CiA 301 / CiA 402 frames and state machines
 #   emask_protocol_modbus   light-controller register map
+#   emask_protocol_sim      the simulator sockets (simcan, simgpio, simcam, hidsock)
 #   emask::protocol         all of the above
 add_library(emask_protocol_core STATIC
   src/error.cpp
@@ -20,7 +21,7 @@ target_link_libraries(emask_protocol INTERFACE emask_protocol_core)
 # Each wire format is its own library in src/FORMAT/CMakeLists.txt, defining
 # emask_protocol_FORMAT (linking emask_protocol_core); it is added to the
 # umbrella target here.
-foreach(format IN ITEMS hid canopen modbus)
+foreach(format IN ITEMS hid canopen modbus sim)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/${format}/CMakeLists.txt)
     add_subdirectory(src/${format})
     target_link_libraries(emask_protocol INTERFACE emask_protocol_${format})

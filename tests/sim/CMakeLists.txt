@@ -1,0 +1,30 @@
+# The simulated appliance (docs/simulation.md): emask-sim and its virtual
+# devices. Each virtual device speaks a real protocol to the firmware's real
+# drivers; they share physical state only through emask_sim_world.
+#
+#   emask_sim_world    world state, faults (include/emask/sim/world.hpp)
+#   emask_sim_PART     one virtual device or the renderer (src/PART/CMakeLists.txt,
+#                      which also registers that part's tests from test/PART/)
+#   emask-sim          the process (app/)
+add_library(emask_sim_world STATIC
+  src/world/world.cpp
+  src/world/faults.cpp
+  src/world/sim_listener.cpp)
+target_include_directories(emask_sim_world PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(emask_sim_world PUBLIC emask_drivers_base emask_protocol_modbus PRIVATE emask_warnings)
+
+emask_add_gtest(emask_sim_world_test
+  SOURCES test/world/world_test.cpp test/world/faults_test.cpp
+  LIBS emask_sim_world)
+
+set(EMASK_SIM_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
+
+foreach(part IN ITEMS can drive light gpio hid render camera)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/${part}/CMakeLists.txt)
+    add_subdirectory(src/${part})
+  endif()
+endforeach()
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/app/CMakeLists.txt)
+  add_subdirectory(app)
+endif()
