@@ -1,8 +1,13 @@
 # Protocol tests: one folder per wire format, plus the shared core.
 emask_add_gtest(protocol_core_test SOURCES core_test.cpp LIBS emask_protocol_core)
 
-foreach(format IN ITEMS hid canopen modbus)
+foreach(format IN ITEMS hid canopen modbus sim)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${format}/CMakeLists.txt)
     add_subdirectory(${format})
   endif()
 endforeach()
+
+# Simulator socket formats (added by the sim parts as they land).
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/sim/CMakeLists.txt)
+  add_subdirectory(sim)
+endif()
