@@ -6,8 +6,3 @@ foreach(format IN ITEMS hid canopen modbus sim)
     add_subdirectory(${format})
   endif()
 endforeach()
-
-# Simulator socket formats (added by the sim parts as they land).
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/sim/CMakeLists.txt)
-  add_subdirectory(sim)
-endif()
