@@ -15,3 +15,8 @@ target_link_libraries(emask_sim_app
 
 add_executable(emask-sim main.cpp)
 target_link_libraries(emask-sim PRIVATE emask_sim_app CLI11::CLI11 nlohmann_json::nlohmann_json emask_warnings)
+
+emask_add_gtest(emask_sim_app_test
+  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/../test/app/sim_config_test.cpp
+  LIBS emask_sim_app)
+target_compile_definitions(emask_sim_app_test PRIVATE EMASK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
