@@ -1,4 +1,4 @@
-# CAN bus (SocketCAN backend, in-memory test bus) and the CiA 402 turntable
+# CAN bus (SocketCAN and simcan backends, in-memory test bus) and the CiA 402 turntable
 # master on top of it. See docs/drivers.md "CAN bus and turntable".
 add_library(emask_drivers_can STATIC
   can_bus.cpp
@@ -6,6 +6,7 @@ add_library(emask_drivers_can STATIC
   can_frame_text.cpp
   memory_can_bus.cpp
   socketcan_bus.cpp
+  simcan_bus.cpp
   angle_history.cpp
   turntable_config.cpp
   turntable_master.cpp

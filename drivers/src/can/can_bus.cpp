@@ -6,6 +6,7 @@
 
 #include "emask/drivers/device_url.hpp"
 #include "emask/drivers/socketcan.hpp"
+#include "simcan_bus.hpp"
 
 namespace emask::drivers {
 namespace {
@@ -44,11 +45,7 @@ Expected<std::unique_ptr<CanBus>> open_can_bus(std::string_view url, std::string
     auto parsed = parse_device_url(url, config_key);
     if (!parsed) return parsed.status();
     if (parsed->scheme == "socketcan") return open_socketcan_bus(*parsed, config_key);
-    if (parsed->scheme == "simcan") {
-        return Status(StatusCode::kUnsupported,
-                      std::string(config_key) + " = \"" + std::string(url) +
-                          "\": the simcan backend is not built yet (use socketcan:IFACE)");
-    }
+    if (parsed->scheme == "simcan") return open_simcan_bus(*parsed, config_key);
     return Status(StatusCode::kInvalidArgument, std::string(config_key) + " = \"" + std::string(url) +
                                                     "\": unknown CAN backend \"" + parsed->scheme +
                                                     "\" (expected socketcan:IFACE or simcan:PATH)");

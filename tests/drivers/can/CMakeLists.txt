@@ -35,3 +35,10 @@ add_test(NAME emask_hw_turntable_bad_node
           "-DEXPECT=--node"
           -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_failure.cmake)
 set_tests_properties(emask_hw_can_bad_frame emask_hw_turntable_bad_node PROPERTIES LABELS unit)
+
+# The simcan backend against a scripted simulator socket (a thread answers
+# the handshake): label hil.
+emask_add_gtest(drivers_simcan_test
+  SOURCES simcan_test.cpp
+  LIBS emask_drivers_can
+  LABELS hil)

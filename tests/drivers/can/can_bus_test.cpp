@@ -179,9 +179,12 @@ TEST(CanBusTest, UnknownSchemeAndSimcanAreExplained) {
     ASSERT_FALSE(bus.has_value());
     EXPECT_EQ(bus.status().code(), StatusCode::kInvalidArgument);
     EXPECT_NE(bus.status().message().find("bus.can"), std::string::npos);
+    // simcan with no simulator listening (simcan_test.cpp covers the rest).
     bus = open_can_bus("simcan:/run/emask/can.sock", "bus.can");
     ASSERT_FALSE(bus.has_value());
-    EXPECT_EQ(bus.status().code(), StatusCode::kUnsupported);
+    EXPECT_EQ(bus.status().code(), StatusCode::kNotFound);
+    EXPECT_NE(bus.status().message().find("is emask-sim running?"), std::string::npos);
+    EXPECT_NE(bus.status().message().find("bus.can"), std::string::npos);
     bus = open_can_bus("can0", "bus.can");
     ASSERT_FALSE(bus.has_value());
     EXPECT_EQ(bus.status().code(), StatusCode::kInvalidArgument);

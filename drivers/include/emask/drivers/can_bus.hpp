@@ -2,7 +2,7 @@
 //
 // Backends, chosen by the URL scheme at run time (never #if):
 //   socketcan:IFACE   a raw SocketCAN socket on IFACE (can0, vcan0), see socketcan.hpp
-//   simcan:PATH       a userspace bus over a Unix socket (a later issue)
+//   simcan:PATH       emask-sim's userspace bus over a Unix socket (docs/sim/can.md)
 //   (MemoryCanNetwork in can_bus_memory.hpp: an in-process bus for tests; it
 //    has no URL because its peers live in the same process)
 //
@@ -77,7 +77,8 @@ public:
 
     // The next received frame or error report, waiting at most timeout_us
     // (0 = do not wait). Errors: kTimeout when nothing arrived in time;
-    // kDisconnected when the interface went away; kIo otherwise.
+    // kDisconnected when the interface (or the simulator) went away;
+    // kProtocol when the simulator sent a malformed record (simcan); kIo otherwise.
     virtual Expected<CanRx> receive(std::int64_t timeout_us) = 0;
 
     // A file descriptor that polls readable (POLLIN) when receive(0) would
@@ -107,9 +108,10 @@ public:
 
 // Opens the backend named by `url` ("socketcan:can0", ...). `config_key` names
 // where the URL came from (e.g. "bus.can") for messages. Errors:
-// kInvalidArgument (malformed URL, unknown scheme), kUnsupported (a scheme not
-// built yet, e.g. simcan, or no SocketCAN in this kernel), and the backend's
-// own (socketcan.hpp: kNotFound for a missing interface, ...).
+// kInvalidArgument (malformed URL, unknown scheme), kUnsupported (no SocketCAN
+// in this kernel), and the backend's own (socketcan.hpp: kNotFound for a
+// missing interface, ...; simcan_bus.hpp: kNotFound when no simulator listens,
+// kProtocol when the path is not a simcan socket, ...).
 Expected<std::unique_ptr<CanBus>> open_can_bus(std::string_view url, std::string_view config_key);
 
 // A classic CAN data frame. Errors: kInvalidArgument when `id` does not fit
