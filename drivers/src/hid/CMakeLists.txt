@@ -1,6 +1,7 @@
 # emask_drivers_hid: HidEndpoint, the report-level USB-HID link, with the
 # device side on the f_hid gadget node (hidg:) and the host side on hidapi
-# 0.13.1's hidraw backend (hidapi:); see docs/drivers.md "HID endpoint".
+# 0.13.1's hidraw backend (hidapi:), and both sides on the simulator's
+# virtual HID link (hidsock:, docs/sim/hid.md); see docs/drivers.md "HID endpoint".
 # Also emask-hid-descriptor, which writes the protocol's report descriptor for
 # the gadget script, and `emask-hw hid`.
 pkg_check_modules(EMASK_HIDAPI REQUIRED IMPORTED_TARGET hidapi-hidraw)
@@ -10,7 +11,8 @@ add_library(emask_drivers_hid STATIC
   hid_url.cpp
   hidg_endpoint.cpp
   hidapi_session.cpp
-  hidapi_endpoint.cpp)
+  hidapi_endpoint.cpp
+  hidsock_endpoint.cpp)
 target_link_libraries(emask_drivers_hid
   PUBLIC emask_drivers_base emask_protocol_hid
   PRIVATE PkgConfig::EMASK_HIDAPI emask_warnings)

@@ -7,6 +7,7 @@
 #include "emask/drivers/hid_url.hpp"
 #include "emask/drivers/hidapi_endpoint.hpp"
 #include "emask/drivers/hidg_endpoint.hpp"
+#include "hidsock_endpoint.hpp"
 
 namespace emask::drivers {
 
@@ -69,10 +70,11 @@ Status wrong_side(std::string_view url, std::string_view config_key, const std::
                   std::string(config_key) + " = \"" + std::string(url) + "\": " + why);
 }
 
-Status hidsock_not_built(std::string_view url, std::string_view config_key, const char* instead) {
-    return Status(StatusCode::kUnsupported, std::string(config_key) + " = \"" + std::string(url) +
-                                                "\": the hidsock backend is not built yet (use " + instead +
-                                                ")");
+Expected<std::unique_ptr<HidEndpoint>> open_hidsock(std::string_view url, std::string_view config_key,
+                                                    HidSide side) {
+    auto hidsock = parse_hidsock_url(url, config_key);
+    if (!hidsock) return hidsock.status();
+    return open_hidsock_endpoint(*hidsock, side, config_key);
 }
 
 }  // namespace
@@ -86,7 +88,7 @@ Expected<std::unique_ptr<HidEndpoint>> open_hid_device_endpoint(std::string_view
         if (!hidg) return hidg.status();
         return open_hidg_endpoint(*hidg, config_key);
     }
-    if (parsed->scheme == "hidsock") return hidsock_not_built(url, config_key, "hidg:/dev/hidg0");
+    if (parsed->scheme == "hidsock") return open_hidsock(url, config_key, HidSide::kDevice);
     if (parsed->scheme == "hidapi") {
         return wrong_side(url, config_key,
                           "hidapi: is the host side; the appliance uses hidg:/dev/hidgN[:64|1024]");
@@ -105,7 +107,7 @@ Expected<std::unique_ptr<HidEndpoint>> open_hid_host_endpoint(std::string_view u
         if (!hidapi) return hidapi.status();
         return open_hidapi_endpoint(*hidapi, config_key);
     }
-    if (parsed->scheme == "hidsock") return hidsock_not_built(url, config_key, "hidapi:1209:e4a5");
+    if (parsed->scheme == "hidsock") return open_hidsock(url, config_key, HidSide::kHost);
     if (parsed->scheme == "hidg") {
         return wrong_side(url, config_key,
                           "hidg: is the appliance side; the host uses hidapi:VID:PID[:SERIAL]");

@@ -49,6 +49,32 @@ Expected<HidgUrl> parse_hidg_url(std::string_view url, std::string_view config_k
     return out;
 }
 
+Expected<HidSockUrl> parse_hidsock_url(std::string_view url, std::string_view config_key) {
+    auto parsed = parse_device_url(url, config_key);
+    if (!parsed) return parsed.status();
+    if (parsed->scheme != "hidsock")
+        return invalid(config_key, url, "not a hidsock: URL (expected hidsock:PATH[:64|1024])");
+    const auto& fields = parsed->fields;
+    if (fields.size() > 2)
+        return invalid(config_key, url,
+                       "too many fields (expected hidsock:PATH[:64|1024]; the path cannot contain ':')");
+    HidSockUrl out;
+    out.url = std::string(url);
+    out.path = fields[0];
+    if (out.path.empty())
+        return invalid(config_key, url, "empty socket path, e.g. hidsock:/run/emask-sim/hid.sock");
+    if (fields.size() == 2) {
+        auto n = parse_int_field(fields[1], 0, 65535, config_key);
+        const auto size = n ? hid::report_size_for_length(static_cast<std::size_t>(*n)) : std::nullopt;
+        if (!size) {
+            return invalid(config_key, url,
+                           "report size \"" + fields[1] + "\" must be 64 (full speed) or 1024 (high speed)");
+        }
+        out.report_size = *size;
+    }
+    return out;
+}
+
 Expected<HidApiUrl> parse_hidapi_url(std::string_view url, std::string_view config_key) {
     auto parsed = parse_device_url(url, config_key);
     if (!parsed) return parsed.status();

@@ -6,10 +6,11 @@
 //
 //   device side (the appliance, emaskd) — sends Input reports, receives Output
 //     hidg:/dev/hidgN[:64|1024]   the f_hid gadget node (hidg_endpoint.hpp)
-//     hidsock:PATH                exact report bytes over a Unix socket (later)
+//     hidsock:PATH[:64|1024]      exact report bytes over emask-sim's virtual HID
+//                                 link (src/hid/hidsock_endpoint.hpp, docs/sim/hid.md)
 //   host side (the emask CLI) — sends Output reports, receives Input
 //     hidapi:VID:PID[:SERIAL]     hidapi 0.13.1, hidraw backend (hidapi_endpoint.hpp)
-//     hidsock:PATH                the other end of that socket (later)
+//     hidsock:PATH[:64|1024]      the other end of that link (N learnt from it)
 //
 // A report is exactly N = report_bytes() bytes *including* byte 0, the Report
 // ID, in both directions and on both sides (docs/protocol.md §1.1). No backend
@@ -124,14 +125,16 @@ Status check_received_length(std::size_t length, ReportSize size);
 
 // Opens the device-side backend named by `url` (hidg:..., hidsock:...);
 // `config_key` names where the URL came from (e.g. "usb.hid") for messages.
-// Errors: kInvalidArgument (malformed URL, unknown or host-side scheme),
-// kUnsupported (hidsock, not built yet), and the backend's (hidg_endpoint.hpp).
+// Errors: kInvalidArgument (malformed URL, unknown or host-side scheme), and
+// the backend's (hidg_endpoint.hpp; hidsock: kNotFound when no simulator
+// listens at the path, kProtocol when it refuses the device role).
 Expected<std::unique_ptr<HidEndpoint>> open_hid_device_endpoint(std::string_view url,
                                                                 std::string_view config_key);
 
 // Opens the host-side backend named by `url` (hidapi:..., hidsock:...).
-// Errors: kInvalidArgument (malformed URL, unknown or device-side scheme),
-// kUnsupported (hidsock, not built yet), and the backend's (hidapi_endpoint.hpp).
+// Errors: kInvalidArgument (malformed URL, unknown or device-side scheme), and
+// the backend's (hidapi_endpoint.hpp; hidsock: kNotFound when no simulator
+// listens or no appliance is on the link, kProtocol for another report size).
 Expected<std::unique_ptr<HidEndpoint>> open_hid_host_endpoint(std::string_view url,
                                                               std::string_view config_key);
 
