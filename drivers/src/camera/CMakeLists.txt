@@ -1,7 +1,7 @@
-# emask_drivers_camera: the Camera interface, its V4L2 and libcamera
-# backends, and the PNG writer (see docs/drivers.md). No OpenCV, no libv4l2:
-# frames are read in place from the driver's buffers, and libv4l2's format
-# emulation would copy every one.
+# emask_drivers_camera: the Camera interface, its V4L2, libcamera and
+# simulator (simcam, docs/sim/camera.md) backends, and the PNG writer (see
+# docs/drivers.md). No OpenCV, no libv4l2: frames are read in place from the
+# driver's buffers, and libv4l2's format emulation would copy every one.
 pkg_check_modules(LIBCAMERA REQUIRED IMPORTED_TARGET libcamera)
 pkg_check_modules(LIBPNG REQUIRED IMPORTED_TARGET libpng)
 
@@ -16,7 +16,8 @@ add_library(emask_drivers_camera STATIC
   v4l2_formats.cpp
   v4l2_io.cpp
   v4l2_camera.cpp
-  libcamera_camera.cpp)
+  libcamera_camera.cpp
+  simcam_camera.cpp)
 # src/ is PRIVATE: internals are included as "camera/....hpp" here and by
 # the unit tests of the pure parts.
 target_include_directories(emask_drivers_camera PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)

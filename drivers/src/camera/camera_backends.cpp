@@ -1,9 +1,10 @@
 // Scheme -> backend: the one place that knows which camera backends exist.
-// A new backend (simcam:PATH) is one more row in kBackends.
+// A new backend is one more row in kBackends.
 #include <array>
 #include <string>
 
 #include "camera/libcamera_camera.hpp"
+#include "camera/simcam_camera.hpp"
 #include "camera/v4l2_camera.hpp"
 #include "emask/drivers/camera.hpp"
 
@@ -28,6 +29,8 @@ constexpr std::array kBackends{
     CameraBackend{"v4l2", "v4l2:/dev/video0", open_v4l2, list_v4l2},
     CameraBackend{"libcamera", "libcamera:0", camera_internal::open_libcamera_camera,
                   camera_internal::list_libcamera_cameras},
+    CameraBackend{"simcam", "simcam:/run/emask-sim/camera.sock", camera_internal::open_simcam_camera,
+                  camera_internal::list_simcam_cameras},
 };
 
 const CameraBackend* find_backend(std::string_view scheme) {

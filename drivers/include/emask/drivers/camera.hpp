@@ -5,7 +5,8 @@
 //
 //   v4l2:/dev/videoN        a V4L2 capture node (MMAP streaming)
 //   libcamera:<index|id>    a libcamera camera (Raspberry Pi CSI sensors)
-//   simcam:PATH             frames from the simulator (later; same interface)
+//   simcam:PATH             frames from emask-sim's virtual camera over a Unix
+//                           socket, in shared memory (docs/sim/camera.md)
 //
 // Life cycle (libcamera-style, checked at the top of every verb; a verb in
 // the wrong state returns kBadState and changes nothing):
@@ -15,7 +16,7 @@
 //                                +-----------------+  +-----stop()-------+
 //
 // Frames are never copied: a Frame is a move-only handle on a buffer the
-// driver filled (mmap'ed V4L2 buffer, libcamera dmabuf). Releasing it (or
+// driver filled (mmap'ed V4L2 buffer, libcamera dmabuf, simcam memfd). Releasing it (or
 // destroying it) hands the buffer back to the driver. Every Frame must be
 // released before its Camera is destroyed.
 #pragma once
@@ -318,9 +319,10 @@ struct CameraInfo {
     std::vector<std::string> details;  // formats, sizes, controls
 };
 
-// Cameras one backend can see. `scheme` is "v4l2" or "libcamera"; `device`
-// narrows to one device (a /dev/videoN path, a libcamera index or id), empty
-// for all. Errors: kInvalidArgument (unknown scheme), kNotFound (`device`
+// Cameras one backend can see. `scheme` is "v4l2", "libcamera" or "simcam";
+// `device` narrows to one device (a /dev/videoN path, a libcamera index or
+// id, a simcam socket path), empty for all (simcam: none, sockets cannot be
+// discovered). Errors: kInvalidArgument (unknown scheme), kNotFound (`device`
 // given but absent), kIo.
 Expected<std::vector<CameraInfo>> list_cameras(std::string_view scheme, std::string_view device = {});
 
