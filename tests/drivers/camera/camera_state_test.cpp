@@ -183,9 +183,11 @@ TEST(CameraFactory, UnknownSchemeListsTheKnownOnes) {
     EXPECT_NE(m.find("libcamera"), std::string::npos) << m;
     EXPECT_EQ(list_cameras("webcam").status().code(), StatusCode::kInvalidArgument);
     const auto schemes = camera_schemes();
-    ASSERT_EQ(schemes.size(), 2U);
+    ASSERT_EQ(schemes.size(), 3U);
     EXPECT_EQ(schemes[0], "v4l2");
     EXPECT_EQ(schemes[1], "libcamera");
+    EXPECT_EQ(schemes[2], "simcam");
+    EXPECT_NE(m.find("simcam"), std::string::npos) << m;
 }
 
 TEST(CameraFactory, AbsentV4l2DeviceNamesDeviceKeyAndHint) {

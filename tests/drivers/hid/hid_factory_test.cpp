@@ -53,14 +53,15 @@ TEST(HidFactory, HostSideRefusesDeviceAndUnknownSchemes) {
     EXPECT_EQ(other.status().code(), StatusCode::kInvalidArgument);
 }
 
-TEST(HidFactory, HidsockIsNotBuiltYetOnEitherSide) {
-    auto device = open_hid_device_endpoint("hidsock:/run/emask/hid.sock", "usb.hid");
+TEST(HidFactory, HidsockWithoutASimulatorIsNotFoundOnEitherSide) {
+    auto device = open_hid_device_endpoint("hidsock:/nonexistent/emask/hid.sock", "usb.hid");
     ASSERT_FALSE(device);
-    EXPECT_EQ(device.status().code(), StatusCode::kUnsupported);
-    auto host = open_hid_host_endpoint("hidsock:/run/emask/hid.sock", "host.hid");
+    EXPECT_EQ(device.status().code(), StatusCode::kNotFound);
+    EXPECT_TRUE(mentions(device.status(), "usb.hid")) << device.status().message();
+    auto host = open_hid_host_endpoint("hidsock:/nonexistent/emask/hid.sock", "host.hid");
     ASSERT_FALSE(host);
-    EXPECT_EQ(host.status().code(), StatusCode::kUnsupported);
-    EXPECT_TRUE(mentions(host.status(), "hidsock backend is not built yet")) << host.status().message();
+    EXPECT_EQ(host.status().code(), StatusCode::kNotFound);
+    EXPECT_TRUE(mentions(host.status(), "is emask-sim running?")) << host.status().message();
 }
 
 TEST(HidApiHost, MalformedIdsAreInvalidArguments) {

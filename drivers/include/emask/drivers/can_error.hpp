@@ -3,8 +3,8 @@
 // SocketCAN delivers controller problems as "error frames" once a socket has
 // set CAN_RAW_ERR_FILTER: can_id = CAN_ERR_FLAG | class bits, 8 data bytes
 // whose meaning depends on the class (include/uapi/linux/can/error.h). Every
-// CanBus backend reports them the same way (the memory bus and the later
-// simcan bus synthesise them), so the decoding here is pure and shared. The
+// CanBus backend reports them the same way (the memory bus synthesises them;
+// the simcan bus models no bus errors), so the decoding here is pure and shared. The
 // constants repeat the kernel uAPI values so that this header does not need
 // <linux/can.h>; socketcan_bus.cpp static_asserts that they match.
 #pragma once
