@@ -1,13 +1,15 @@
-# emask_drivers_gpio: the Gpio roles layer and its libgpiod 1.6 backend
-# (see docs/drivers.md). libgpiod v2 (Debian 13) is a different API: it
-# would be another backend file, not #ifs in this one.
+# emask_drivers_gpio: the Gpio roles layer, its libgpiod 1.6 backend and the
+# simulator backend simgpio (see docs/drivers.md, docs/sim/gpio.md).
+# libgpiod v2 (Debian 13) is a different API: it would be another backend
+# file, not #ifs in this one.
 pkg_check_modules(LIBGPIOD REQUIRED IMPORTED_TARGET libgpiod)
 
 add_library(emask_drivers_gpio STATIC
   gpio.cpp
   edge_filter.cpp
   gpio_backends.cpp
-  gpiod_chip.cpp)
+  gpiod_chip.cpp
+  simgpio_chip.cpp)
 target_include_directories(emask_drivers_gpio PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(emask_drivers_gpio
   PUBLIC emask_drivers_base

@@ -1,10 +1,10 @@
-// Scheme -> GPIO backend: the one place that knows which exist. simgpio:PATH
-// will be one more row in kBackends.
+// Scheme -> GPIO backend: the one place that knows which exist.
 #include <array>
 #include <string>
 
 #include "emask/drivers/gpio.hpp"
 #include "gpio/gpiod_chip.hpp"
+#include "gpio/simgpio_chip.hpp"
 
 namespace emask::drivers {
 namespace {
@@ -17,6 +17,7 @@ struct GpioBackend {
 
 constexpr std::array kBackends{
     GpioBackend{"gpiod", "gpiod:gpiochip0", gpio_internal::open_gpiod_chip},
+    GpioBackend{"simgpio", "simgpio:/run/emask-sim/gpio.sock", gpio_internal::open_simgpio_chip},
 };
 
 }  // namespace

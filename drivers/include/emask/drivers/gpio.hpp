@@ -5,7 +5,7 @@
 //   GpioChip / GpioLine   one backend per URL scheme, raw lines by name or
 //                         offset (what `emask-hw gpio` uses):
 //                           gpiod:gpiochip0      libgpiod 1.6 (uAPI v1)
-//                           simgpio:PATH         the simulator (later)
+//                           simgpio:PATH         the simulator (docs/sim/gpio.md)
 //   Gpio                  the board's roles on top of any GpioChip: config
 //                         validation, one pollable event fd, timestamps,
 //                         debounce and lost-event accounting. Written once,
