@@ -18,13 +18,14 @@ emask_add_gtest(emask_sim_world_test
   LIBS emask_sim_world)
 
 set(EMASK_SIM_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
-set(EMASK_SIM_PARTS can drive light gpio hid render camera CACHE STRING "The virtual devices to build")
 
-foreach(part IN LISTS EMASK_SIM_PARTS)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/${part}/CMakeLists.txt)
-    add_subdirectory(src/${part})
-  endif()
+foreach(part IN ITEMS can drive light gpio hid render camera)
+  add_subdirectory(src/${part})
 endforeach()
 
 add_subdirectory(app)
 add_subdirectory(support)
+# Whole-world tests: the drivers against a running emask-sim process.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test/hil/CMakeLists.txt)
+  add_subdirectory(test/hil)
+endif()

@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "control_server.hpp"
+#include "cylinder_truth.hpp"
 #include "devices.hpp"
 #include "emask/sim/world.hpp"
 #include "sim_config.hpp"
@@ -197,6 +198,14 @@ int main(int argc, char** argv) {
     ::signal(SIGTERM, on_signal);
     ::signal(SIGPIPE, SIG_IGN);
 
+    if (!config.truth_dir.empty()) {
+        // Before the devices start, so that the truth is there when a test sees the endpoints.
+        if (auto s = app::write_cylinder_truth(config.truth_dir, {config.subject_dir, config.performance});
+            !s) {
+            std::cerr << "emask-sim: subject truth: " << s.message() << "\n";
+            return 1;
+        }
+    }
     auto devices = app::Devices::start(world, config);
     if (!devices) {
         std::cerr << "emask-sim: " << devices.status().message() << "\n";
@@ -213,6 +222,7 @@ int main(int argc, char** argv) {
     json["seed"] = seed;
     json["pid"] = static_cast<long>(::getpid());
     json["ctl"] = config.ctl_path;
+    if (!config.truth_dir.empty()) json["truth_dir"] = config.truth_dir;
     std::cout << "emask-sim: seed " << seed << ", board " << config.board_file << "\n";
     std::cout << "  ctl                " << config.ctl_path << "\n";
     for (const auto& [key, value] : (*devices)->endpoints()) {
