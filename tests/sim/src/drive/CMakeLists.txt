@@ -20,3 +20,9 @@ emask_add_gtest(emask_sim_drive_test
 emask_add_gtest(emask_sim_drive_master_test
   SOURCES ${_drive_test}/drive_master_test.cpp
   LIBS emask_sim_drive emask_drivers_can)
+
+# The same master across the real simulator bus (simcan socket + CanHub), in real time.
+emask_add_gtest(emask_sim_drive_simcan_test
+  SOURCES ${_drive_test}/drive_over_simcan_test.cpp
+  LIBS emask_sim_drive emask_sim_can emask_drivers_can
+  LABELS hil)
