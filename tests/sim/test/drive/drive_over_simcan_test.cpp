@@ -47,6 +47,8 @@ protected:
         drivers::TurntableConfig c;
         c.homing_method = 19;
         c.acceleration_deg_per_s2 = 90;
+        c.homing_speed_deg_per_s = 40;       // 40 deg to the switch in about a second,
+        c.homing_zero_speed_deg_per_s = 10;  // then back across the 5 deg cam
         auto table = drivers::Turntable::create(*bus_, c);
         ASSERT_TRUE(table) << table.status().message();
         table_ = std::move(*table);
@@ -115,8 +117,8 @@ TEST_F(DriveOverSimcan, BringUpHomeSpinAndTheMastersAngleMatchesTheTruth) {
     // Real sockets and threads: the SYNC stamp is our send time, the drive
     // samples when the hub hands it the SYNC (tens to hundreds of µs later;
     // at 36 deg/s, 100 µs is 0.0036 deg). A loaded machine can add a few ms.
-    EXPECT_GT(err_min, -0.1) << "max " << err_max;
-    EXPECT_LT(err_max, 0.1) << "min " << err_min;
+    EXPECT_GT(err_min, -0.05) << "max " << err_max;
+    EXPECT_LT(err_max, 0.05) << "min " << err_min;
     std::printf("simcan angle error vs truth: min %.4f deg, max %.4f deg over %d queries\n", err_min, err_max,
                 checked);
 
