@@ -9,3 +9,15 @@ if(CLANG_FORMAT)
 else()
   message(WARNING "clang-format not found: the formatting check is not registered")
 endif()
+
+# shellcheck over every shell script the project ships or runs in CI.
+find_program(SHELLCHECK NAMES shellcheck)
+if(SHELLCHECK)
+  add_test(NAME shellcheck
+    COMMAND ${SHELLCHECK} scripts/demo scripts/demo-sim-appliance scripts/install-deps scripts/test .ci/run
+            boards/common/usb-gadget/emask-gadget
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(shellcheck PROPERTIES LABELS lint)
+else()
+  message(WARNING "shellcheck not found: the shell script check is not registered")
+endif()

@@ -69,6 +69,9 @@ drivers::Expected<std::unique_ptr<Devices>> Devices::start(World& world, const S
     VirtualDriveOptions drive_options;
     drive_options.node_id = config.drive_node;
     drive_options.counts_per_turn = config.counts_per_turn;
+    // The simulated board's home switch sits where the subject faces the
+    // camera, so that a homed table at 0 deg shows the face.
+    drive_options.home_switch_start_deg = 0.0;
     auto drive = VirtualDrive::create(world, drive_options);
     if (!drive) return drivers::Status(drive.status().code(), "turntable drive: " + drive.status().message());
     impl->drive = std::shared_ptr<VirtualDrive>(std::move(*drive));
