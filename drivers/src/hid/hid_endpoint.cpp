@@ -63,6 +63,14 @@ Status check_received_length(std::size_t length, ReportSize size) {
                                              " (do both sides use the same report size?)");
 }
 
+Status check_receive_buffer(std::size_t buffer_bytes, ReportSize size, std::string_view url) {
+    const std::size_t n = hid::report_bytes(size);
+    if (buffer_bytes >= n) return Status::ok();
+    return Status(StatusCode::kInvalidArgument, std::string(url) + ": receive buffer of " +
+                                                    std::to_string(buffer_bytes) + " bytes, need " +
+                                                    std::to_string(n));
+}
+
 namespace {
 
 Status wrong_side(std::string_view url, std::string_view config_key, const std::string& why) {

@@ -267,12 +267,8 @@ public:
     }
 
     Expected<std::size_t> receive(std::span<std::uint8_t> buffer, std::int32_t timeout_ms) override {
+        if (Status s = check_receive_buffer(buffer.size(), report_size(), url_.url); !s) return s;
         const std::size_t n_bytes = report_bytes();
-        if (buffer.size() < n_bytes) {
-            return Status(StatusCode::kInvalidArgument, url_.url + ": receive buffer of " +
-                                                            std::to_string(buffer.size()) + " bytes, need " +
-                                                            std::to_string(n_bytes));
-        }
         if (!handle_ && !look_again()) return gone_status();
         const int n =
             hid_read_timeout(handle_.get(), buffer.data(), buffer.size(), timeout_ms < 0 ? -1 : timeout_ms);

@@ -123,6 +123,10 @@ Status validate_outgoing_report(std::span<const std::uint8_t> report, ReportSize
 // 64-byte report, expected 1024 (do both sides use the same report size?)".
 Status check_received_length(std::size_t length, ReportSize size);
 
+// Checks that a receive buffer holds a whole report. Errors:
+// kInvalidArgument, e.g. "hidsock:/x: receive buffer of 63 bytes, need 64".
+Status check_receive_buffer(std::size_t buffer_bytes, ReportSize size, std::string_view url);
+
 // Opens the device-side backend named by `url` (hidg:..., hidsock:...);
 // `config_key` names where the URL came from (e.g. "usb.hid") for messages.
 // Errors: kInvalidArgument (malformed URL, unknown or host-side scheme), and
