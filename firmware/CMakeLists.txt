@@ -1,2 +1,13 @@
-# emaskd, the appliance daemon. Arrives with the firmware work; nothing is
-# built here yet.
+# emaskd, the appliance daemon (docs/firmware.md), and the pure pieces it is
+# built from. Device side: drivers/, tracker/ and protocol/ only; no OpenCV.
+#
+#   emask_firmware_PART   one library per piece, in src/PART/CMakeLists.txt:
+#                           config    board files (boards/<board>/board.toml)
+#                           slitscan  peripheral panorama assembly (also `emask slitscan`)
+#                           store     the crash-safe session store
+#   emaskd                the daemon (later)
+foreach(part IN ITEMS config slitscan store)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/${part}/CMakeLists.txt)
+    add_subdirectory(src/${part})
+  endif()
+endforeach()
