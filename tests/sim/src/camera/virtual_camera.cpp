@@ -6,7 +6,9 @@
 #include <poll.h>
 #include <sys/eventfd.h>
 #include <sys/mman.h>
+#include <sys/resource.h>
 #include <sys/socket.h>
+#include <sys/syscall.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -181,6 +183,13 @@ private:
 };
 
 void VirtualCamera::Impl::run() {
+    // Rendering is the heaviest work in the world. On a loaded machine it
+    // must not starve the bus, GPIO and light threads: a real drive keeps
+    // its SYNC timing whatever the camera does. So this thread yields to
+    // them (nice +10; raising priority would need privileges). A camera
+    // that then falls behind drops frames as "late", which the firmware
+    // sees as it would on a real, overloaded sensor link.
+    (void)::setpriority(PRIO_PROCESS, static_cast<id_t>(::syscall(SYS_gettid)), 10);
     std::array<std::uint8_t, ps::kCameraMaxRecordBytes> buf{};
     while (!stop_.load()) {
         drivers::MonotonicUs now = drivers::monotonic_now_us();
