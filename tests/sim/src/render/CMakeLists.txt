@@ -7,6 +7,9 @@ add_library(emask_sim_render STATIC
   renderer.cpp)
 target_link_libraries(emask_sim_render PUBLIC emask_sim_world PRIVATE emask_warnings)
 target_include_directories(emask_sim_render PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# The noise loop's sqrt must not set errno, or it cannot be vectorised; the
+# renderer never needs errno from maths (inputs are clamped first).
+target_compile_options(emask_sim_render PRIVATE -fno-math-errno)
 
 set(render_test_dir ${CMAKE_CURRENT_SOURCE_DIR}/../../test/render)
 emask_add_gtest(emask_sim_render_test

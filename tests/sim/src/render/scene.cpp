@@ -269,7 +269,10 @@ void SceneRenderer::rasterize(bool rgb) {
                 // Bilinear texture: columns wrap, rows clamp.
                 const auto ci = static_cast<int>(col);
                 const float fc = col - static_cast<float>(ci);
-                int ca = ci % tex_w;
+                // Columns wrap; a seam-crossing triangle runs at most one turn past the
+                // end, so a subtraction replaces the (slow) integer modulo.
+                int ca = ci >= tex_w ? ci - tex_w : ci;
+                if (ca >= tex_w) ca %= tex_w;
                 const int cb = ca + 1 == tex_w ? 0 : ca + 1;
                 const auto ri = std::min(tex_h - 2 < 0 ? 0 : tex_h - 2, static_cast<int>(trow));
                 const float fr = std::min(1.0F, trow - static_cast<float>(ri));

@@ -1,6 +1,7 @@
 #include "sensor.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 namespace emask::sim::render {
@@ -72,26 +73,37 @@ void Sensor::expose_row(const float* electrons, const float* valid, std::size_t 
     const float read_var = params_.read_noise_e * params_.read_noise_e;
     const float full_well = params_.full_well_e;
     constexpr std::uint64_t kMask = (std::uint64_t{1} << kGaussBits) - 1;
-    std::uint64_t bits = 0;
-    int left = 0;
-    const std::size_t pixels = count / channels;
-    for (std::size_t p = 0; p < pixels; ++p) {
-        const bool lit = valid == nullptr || valid[p] > 0.0F;
-        for (std::size_t c = 0; c < channels; ++c) {
-            const std::size_t i = p * channels + c;
-            if (left == 0) {
-                bits = rng.next() >> 16U;  // the top 48 bits: four 12-bit indices
-                left = 4;
+    // In blocks: first the random draws (a table lookup each, inherently
+    // scalar), then the arithmetic on whole arrays, which the compiler turns
+    // into SIMD (sqrt, min, max, convert). The noise pass is most of a
+    // full-size frame's cost, so this is what keeps 1456x1088 RGB real-time.
+    constexpr std::size_t kBlock = 240;  // whole pixels of 1 or 3 channels, whole draws of 4
+    std::array<float, kBlock> g{};
+    std::array<float, kBlock> e{};
+    for (std::size_t start = 0; start < count; start += kBlock) {
+        const std::size_t n = std::min(kBlock, count - start);
+        for (std::size_t k = 0; k < n; k += 4) {
+            std::uint64_t bits = rng.next() >> 16U;  // the top 48 bits: four 12-bit indices
+            for (std::size_t j = 0; j < 4 && k + j < n; ++j) {
+                g[k + j] = gauss_[bits & kMask];
+                bits >>= kGaussBits;
             }
-            const float g = gauss_[bits & kMask];
-            bits >>= kGaussBits;
-            --left;
-            const float e = lit ? std::max(electrons[i], 0.0F) : 0.0F;
+        }
+        // Blocks hold whole pixels (kBlock is a multiple of 1 and 3), so the
+        // pixel index advances without a division per sample.
+        std::size_t pixel = start / channels;
+        for (std::size_t k = 0; k < n; k += channels, ++pixel) {
+            const bool lit = valid == nullptr || valid[pixel] > 0.0F;
+            for (std::size_t c = 0; c < channels; ++c)
+                e[k + c] = lit ? std::max(electrons[start + k + c], 0.0F) : 0.0F;
+        }
+        std::uint8_t* o = out + start;
+        for (std::size_t k = 0; k < n; ++k) {
             // Shot noise (Poisson, Gaussian approximation) plus read noise;
             // the well saturates after the noise, so a full pixel reads 255.
-            const float noisy = std::min(full_well, e + std::sqrt(e + read_var) * g);
+            const float noisy = std::min(full_well, e[k] + std::sqrt(e[k] + read_var) * g[k]);
             const float dn = noisy * conv + 0.5F;
-            out[i] = static_cast<std::uint8_t>(std::min(255.0F, std::max(0.0F, dn)));
+            o[k] = static_cast<std::uint8_t>(std::min(255.0F, std::max(0.0F, dn)));
         }
     }
 }
