@@ -6,6 +6,7 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
 add_library(emask_host STATIC
   src/cli/protocol_command.cpp
   src/cli/track_command.cpp
+  src/cli/slitscan_command.cpp
   src/io/seed_csv.cpp
   src/io/frames.cpp
   src/io/overlay.cpp
@@ -18,6 +19,9 @@ target_link_libraries(emask_host
 
 # emask track: the spot tracker, offline.
 target_link_libraries(emask_host PUBLIC emask::tracker)
+
+# emask slitscan: the daemon's panorama assembler, offline.
+target_link_libraries(emask_host PUBLIC emask_firmware_slitscan)
 
 add_executable(emask src/main.cpp)
 target_compile_definitions(emask PRIVATE EMASK_VERSION="${PROJECT_VERSION}")

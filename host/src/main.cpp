@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
 
     emask::host::add_protocol_command(app);
     emask::host::add_track_command(app);
+    emask::host::add_slitscan_command(app);
 
     try {
         app.parse(argc, argv);

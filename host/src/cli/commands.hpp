@@ -12,4 +12,7 @@ void add_protocol_command(CLI::App& app);
 // `emask track --frames ... (--init spots.csv | --auto N) --out tracks.csv`
 void add_track_command(CLI::App& app);
 
+// `emask slitscan --frames ... --angles angles.csv --columns N [--slit-x X] --out pano.png`
+void add_slitscan_command(CLI::App& app);
+
 }  // namespace emask::host

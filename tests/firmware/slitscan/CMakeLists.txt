@@ -1,0 +1,24 @@
+# Slit-scan panorama assembly (docs/firmware-slitscan.md).
+emask_add_gtest(emask_firmware_slitscan_test
+  SOURCES slitscan_test.cpp
+  LIBS emask_firmware_slitscan)
+
+# Against the simulated world's truth: in-process renderer, no emask-sim
+# process, so it is a unit test too.
+emask_add_gtest(emask_firmware_slitscan_sim_test
+  SOURCES sim_accuracy_test.cpp
+  LIBS emask_firmware_slitscan emask_sim_render)
+target_compile_definitions(emask_firmware_slitscan_sim_test
+  PRIVATE EMASK_SIM_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/sim/data")
+
+# `emask slitscan`: the real binary on generated PNGs (host side only).
+if(TARGET emask)
+  find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
+  emask_add_gtest(emask_slitscan_cli_test
+    SOURCES slitscan_cli_test.cpp
+    LIBS ${OpenCV_LIBS}
+    LABELS cli)
+  target_include_directories(emask_slitscan_cli_test PRIVATE ${OpenCV_INCLUDE_DIRS})
+  target_compile_definitions(emask_slitscan_cli_test PRIVATE EMASK_BIN="$<TARGET_FILE:emask>")
+  add_dependencies(emask_slitscan_cli_test emask)
+endif()
