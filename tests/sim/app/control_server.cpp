@@ -136,19 +136,19 @@ void ControlServer::run() {
         for (const Client& c : clients) fds.push_back({c.fd.get(), POLLIN, 0});
         if (::poll(fds.data(), fds.size(), -1) < 0 && errno != EINTR) return;
         if (fds[0].revents != 0) return;
-        if ((fds[1].revents & POLLIN) != 0) {
-            UniqueFd c(::accept4(listener_.get(), nullptr, nullptr, SOCK_CLOEXEC | SOCK_NONBLOCK));
-            if (c && clients.size() < 16) clients.push_back(Client{std::move(c), {}});
-        }
-        for (std::size_t i = 0; i < clients.size(); ++i) {
+        // Only the clients that were polled have revents; one accepted below
+        // is read on the next round.
+        const std::size_t polled = clients.size();
+        for (std::size_t i = 0; i < polled; ++i) {
             if (fds[i + 2].revents == 0) continue;
             Client& c = clients[i];
             char buf[1024];
             const ssize_t n = ::recv(c.fd.get(), buf, sizeof(buf), 0);
-            if (n <= 0) {
+            if (n == 0 || (n < 0 && errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR)) {
                 c.fd.reset();
                 continue;
             }
+            if (n < 0) continue;
             c.pending.append(buf, static_cast<std::size_t>(n));
             if (c.pending.size() > 4096) {  // nobody types that much: not a control client
                 c.fd.reset();
@@ -168,6 +168,10 @@ void ControlServer::run() {
             }
         }
         std::erase_if(clients, [](const Client& c) { return !c.fd; });
+        if ((fds[1].revents & POLLIN) != 0) {
+            UniqueFd c(::accept4(listener_.get(), nullptr, nullptr, SOCK_CLOEXEC | SOCK_NONBLOCK));
+            if (c && clients.size() < 16) clients.push_back(Client{std::move(c), {}});
+        }
     }
 }
 

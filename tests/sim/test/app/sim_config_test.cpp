@@ -3,6 +3,10 @@
 #include <gtest/gtest.h>
 #include <stdlib.h>
 
+#include <sys/socket.h>
+#include <sys/un.h>
+
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -164,6 +168,31 @@ TEST(ControlServer, AnswersOverTheSocket) {
     auto gone = send_control_command(path, "status");
     ASSERT_FALSE(gone);
     EXPECT_EQ(gone.status().code(), drivers::StatusCode::kNotFound);
+    fs::remove_all(tmpl);
+}
+
+TEST(ControlServer, ServesManyClientsInARowAndAlongsideAnIdleOne) {
+    World world(3);
+    char tmpl[] = "/tmp/emask-ctl-XXXXXX";
+    ASSERT_NE(::mkdtemp(tmpl), nullptr);
+    const std::string path = std::string(tmpl) + "/ctl.sock";
+    {
+        auto server = ControlServer::start(world, path, {});
+        ASSERT_TRUE(server) << server.status().message();
+        // A client that connects and says nothing must not block the others.
+        drivers::UniqueFd idle(::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0));
+        sockaddr_un addr{};
+        addr.sun_family = AF_UNIX;
+        std::memcpy(addr.sun_path, path.data(), path.size());
+        ASSERT_EQ(::connect(idle.get(), reinterpret_cast<const sockaddr*>(&addr), sizeof(addr)), 0);
+        // Every connection is a new client: each must be answered (a freshly
+        // accepted one was once read before it was polled, and dropped).
+        for (int i = 0; i < 60; ++i) {
+            auto reply = send_control_command(path, "fault can.delay " + std::to_string(i));
+            ASSERT_TRUE(reply) << "command " << i << ": " << reply.status().message();
+            EXPECT_EQ(world.faults.can_delay_ms.load(), static_cast<std::uint32_t>(i));
+        }
+    }
     fs::remove_all(tmpl);
 }
 
