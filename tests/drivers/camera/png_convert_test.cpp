@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -103,6 +104,79 @@ TEST(CameraPngWriter, ErrorsNameTheFileAndLeaveNothing) {
     EXPECT_EQ(write_png(path, PngImage{px, 0, 2, 2, PngPixel::kGray8}).code(), StatusCode::kInvalidArgument);
     EXPECT_FALSE(std::filesystem::exists(path));
     EXPECT_FALSE(std::filesystem::exists(path + ".part"));
+}
+
+// Decodes PNG bytes from memory with libpng's simplified API (independent of the encoder).
+std::vector<std::uint8_t> decode_png_bytes(const std::vector<std::uint8_t>& bytes, std::uint32_t format,
+                                           png_image& image) {
+    image = {};
+    image.version = PNG_IMAGE_VERSION;
+    if (png_image_begin_read_from_memory(&image, bytes.data(), bytes.size()) == 0) return {};
+    image.format = format;
+    std::vector<std::uint8_t> pixels(PNG_IMAGE_SIZE(image));
+    if (png_image_finish_read(&image, nullptr, pixels.data(), 0, nullptr) == 0) return {};
+    return pixels;
+}
+
+TEST(CameraPngEncode, InMemoryGray8RoundTripsAndMatchesTheFileWriter) {
+    // 3x2 pixels in rows of 5 bytes: the padding must not reach the bytes.
+    const std::uint8_t px[] = {1, 2, 3, 0xee, 0xee, 4, 5, 6, 0xee, 0xee};
+    const PngImage image{px, 3, 2, 5, PngPixel::kGray8};
+    auto encoded = encode_png(image);
+    ASSERT_TRUE(encoded) << encoded.status().message();
+    ASSERT_GE(encoded->size(), 8U);
+    EXPECT_EQ((std::vector<std::uint8_t>(encoded->begin(), encoded->begin() + 8)),
+              (std::vector<std::uint8_t>{0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'}));
+    png_image decoded{};
+    EXPECT_EQ(decode_png_bytes(*encoded, PNG_FORMAT_GRAY, decoded),
+              (std::vector<std::uint8_t>{1, 2, 3, 4, 5, 6}));
+    EXPECT_EQ(decoded.width, 3U);
+    EXPECT_EQ(decoded.height, 2U);
+    // Same libpng settings as write_png: the bytes are identical to the file's.
+    const std::string path = temp_path("mem.png");
+    ASSERT_TRUE(write_png(path, image));
+    std::FILE* f = std::fopen(path.c_str(), "rb");
+    ASSERT_NE(f, nullptr);
+    std::vector<std::uint8_t> file_bytes(encoded->size() + 16);
+    file_bytes.resize(std::fread(file_bytes.data(), 1, file_bytes.size(), f));
+    std::fclose(f);
+    std::filesystem::remove(path);
+    EXPECT_EQ(file_bytes, *encoded);
+}
+
+TEST(CameraPngEncode, InMemoryGray16AndRgb8) {
+    const std::uint16_t g16[] = {0x1234, 0xabcd};
+    auto encoded16 =
+        encode_png(PngImage{reinterpret_cast<const std::uint8_t*>(g16), 2, 1, 4, PngPixel::kGray16});
+    ASSERT_TRUE(encoded16);
+    png_image d16{};
+    const std::vector<std::uint8_t> linear = decode_png_bytes(*encoded16, PNG_FORMAT_LINEAR_Y, d16);
+    ASSERT_EQ(linear.size(), 4U);
+    std::uint16_t samples[2] = {};
+    std::memcpy(samples, linear.data(), sizeof samples);  // 16-bit linear read back unchanged, host order
+    EXPECT_EQ(samples[0], 0x1234);
+    EXPECT_EQ(samples[1], 0xabcd);
+    const std::uint8_t rgb[] = {255, 0, 0, 0, 255, 0, 0xee};
+    auto encoded_rgb = encode_png(PngImage{rgb, 2, 1, 7, PngPixel::kRgb8});
+    ASSERT_TRUE(encoded_rgb);
+    png_image drgb{};
+    EXPECT_EQ(decode_png_bytes(*encoded_rgb, PNG_FORMAT_RGB, drgb),
+              (std::vector<std::uint8_t>{255, 0, 0, 0, 255, 0}));
+}
+
+TEST(CameraPngEncode, InMemoryErrorsAreInvalidArgument) {
+    const std::uint8_t px[4] = {};
+    auto no_data = encode_png(PngImage{nullptr, 2, 2, 2, PngPixel::kGray8});
+    ASSERT_FALSE(no_data);
+    EXPECT_EQ(no_data.status().code(), StatusCode::kInvalidArgument);
+    EXPECT_NE(no_data.status().message().find("png:"), std::string::npos) << no_data.status().message();
+    auto stride = encode_png(PngImage{px, 2, 2, 1, PngPixel::kGray8});
+    ASSERT_FALSE(stride);
+    EXPECT_EQ(stride.status().code(), StatusCode::kInvalidArgument);
+    EXPECT_NE(stride.status().message().find("stride 1"), std::string::npos) << stride.status().message();
+    auto empty = encode_png(PngImage{px, 0, 2, 2, PngPixel::kGray8});
+    ASSERT_FALSE(empty);
+    EXPECT_EQ(empty.status().code(), StatusCode::kInvalidArgument);
 }
 
 FrameView view(PixelFormat f, std::uint32_t w, std::uint32_t h, std::initializer_list<PlaneView> planes) {

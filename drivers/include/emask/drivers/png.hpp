@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "emask/drivers/status.hpp"
 
@@ -28,5 +29,10 @@ struct PngImage {
 // size, stride below the row size), kNotFound/kPermission/kIo (cannot create
 // or write the file), kIo (libpng's own message).
 Status write_png(const std::string& path, const PngImage& image);
+
+// Encodes `image` to PNG bytes in memory (for writers that store the bytes
+// themselves, e.g. the firmware's session store). Errors: kInvalidArgument
+// (as write_png, messages start "png:"), kIo (libpng's own message).
+Expected<std::vector<std::uint8_t>> encode_png(const PngImage& image);
 
 }  // namespace emask::drivers
