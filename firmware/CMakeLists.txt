@@ -5,8 +5,8 @@
 #                           config    board files (boards/<board>/board.toml)
 #                           slitscan  peripheral panorama assembly (also `emask slitscan`)
 #                           store     the crash-safe session store
-#   emaskd                the daemon (later)
-foreach(part IN ITEMS config slitscan store)
+#   src/daemon/           emaskd and its parts (src/daemon/CMakeLists.txt)
+foreach(part IN ITEMS config slitscan store daemon)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/${part}/CMakeLists.txt)
     add_subdirectory(src/${part})
   endif()

@@ -1,5 +1,5 @@
 # Firmware tests, one folder per piece (tests/firmware/PART/CMakeLists.txt).
-foreach(part IN ITEMS config slitscan store)
+foreach(part IN ITEMS config slitscan store daemon)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
     add_subdirectory(${part})
   endif()
