@@ -5,6 +5,7 @@
 
 #include "daemon/common/log.hpp"
 #include "emask/drivers/png.hpp"
+#include "emask/protocol/crc32.hpp"
 
 namespace emask::firmware::daemon {
 
@@ -68,6 +69,12 @@ void SessionRecorder::append(std::string_view name, protocol::ByteSpan text) {
     }
     const StoreStatus status = writer_->append(name, text);
     if (!status) return write_failed(status.error(), "append");
+    // The map node exists after the first append (the CSV header), so
+    // steady-state appends do not allocate.
+    auto sum = sums_.find(name);
+    if (sum == sums_.end()) sum = sums_.emplace(std::string(name), FileSum{}).first;
+    sum->second.bytes += text.size();
+    sum->second.crc32 = protocol::crc32_update(sum->second.crc32, text);
     counters_.records_appended.fetch_add(1, std::memory_order_relaxed);
     counters_.record_bytes.fetch_add(text.size(), std::memory_order_relaxed);
 }
@@ -80,6 +87,7 @@ void SessionRecorder::write_file(const std::string& name, protocol::ByteSpan byt
     }
     const StoreStatus status = writer_->write_file(name, bytes);
     if (!status) return write_failed(status.error(), "write_file");
+    sums_[name] = FileSum{bytes.size(), protocol::crc32(bytes)};
     counters_.files_written.fetch_add(1, std::memory_order_relaxed);
 }
 
@@ -108,7 +116,17 @@ void SessionRecorder::set_metadata(nlohmann::json metadata) {
 }
 
 void SessionRecorder::apply_final_metadata(nlohmann::json final_metadata) {
-    if (!final_metadata.is_null()) set_metadata(std::move(final_metadata));
+    if (final_metadata.is_null()) return;
+    if (final_metadata.is_object() && sums_.find("metadata.json") == sums_.end()) {
+        nlohmann::json files = nlohmann::json::object();
+        for (const auto& [name, sum] : sums_) files[name] = {{"bytes", sum.bytes}, {"crc32", sum.crc32}};
+        nlohmann::json document = final_metadata;
+        document["files"] = std::move(files);
+        const std::string text = document.dump(2) + "\n";
+        write_file("metadata.json",
+                   protocol::ByteSpan(reinterpret_cast<const std::uint8_t*>(text.data()), text.size()));
+    }
+    set_metadata(std::move(final_metadata));
 }
 
 void SessionRecorder::commit(nlohmann::json final_metadata) {
@@ -180,6 +198,7 @@ void SessionRecorder::post(StorageEvent::Kind kind, hid::ResultCode code, std::s
 
 void SessionRecorder::close_session() {
     writer_.reset();
+    sums_.clear();
     open_id_.store(0, std::memory_order_release);
 }
 

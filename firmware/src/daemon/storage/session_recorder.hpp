@@ -10,6 +10,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -41,7 +42,12 @@ public:
     void set_metadata(nlohmann::json metadata);
 
     // -> kSessionCommitted, or kWriteFailed followed by kSessionAbandoned.
-    // `final_metadata`: an object replaces the metadata, null keeps it.
+    // `final_metadata`: an object replaces the metadata, null keeps it. An
+    // object is also written as the session's metadata.json (unless one was
+    // written already), with "files": {NAME: {"bytes", "crc32"}} for every
+    // file written so far, so the file a host fetches carries the checksums
+    // of the data files too (the manifest has them all, metadata.json's own
+    // included).
     void commit(nlohmann::json final_metadata);
     // -> kSessionAbandoned. Nothing happens without an open session.
     void abandon(std::string_view reason, nlohmann::json final_metadata);
@@ -66,6 +72,12 @@ private:
     SessionId session_id_ = 0;            // the open session (worker thread copy)
     bool failure_posted_ = false;         // kWriteFailed already posted for this session
     std::uint64_t session_failures_ = 0;  // failed writes in this session (logged at its end)
+    struct FileSum {
+        std::uint64_t bytes = 0;
+        std::uint32_t crc32 = 0;
+    };
+    std::map<std::string, FileSum, std::less<>>
+        sums_;  // per file of the open session (metadata.json's "files")
 };
 
 }  // namespace emask::firmware::daemon
