@@ -6,6 +6,12 @@
 #   emask_sim_PART     one virtual device or the renderer (src/PART/CMakeLists.txt,
 #                      which also registers that part's tests from test/PART/)
 #   emask-sim          the process (app/)
+# The simulated world must keep real time in every build, including the Debug
+# build the HIL tests run in: at -O0 the camera cannot render 1456x1088 at
+# 60 fps, and a slow world changes what the firmware under test sees. (A later
+# -O flag overrides the build type's -O0; debug info stays.)
+add_compile_options(-O2)
+
 add_library(emask_sim_world STATIC
   src/world/world.cpp
   src/world/faults.cpp

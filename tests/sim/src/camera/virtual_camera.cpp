@@ -194,20 +194,29 @@ void VirtualCamera::Impl::run() {
     while (!stop_.load()) {
         drivers::MonotonicUs now = drivers::monotonic_now_us();
         int timeout_us = 200'000;
+        bool frame_due = false;
         if (streaming_) {
             const drivers::MonotonicUs ready = next_ready_us();
             if (ready <= now) {
-                produce_frame(now);
-                continue;
+                // Due now: still look at the client first (without waiting),
+                // so the buffers it released while this thread rendered are
+                // free again. A camera running behind must not see every
+                // buffer as held just because it never read the releases.
+                frame_due = true;
+                timeout_us = 0;
+            } else {
+                timeout_us = static_cast<int>(std::min<drivers::MonotonicUs>(ready - now, 200'000));
             }
-            timeout_us = static_cast<int>(std::min<drivers::MonotonicUs>(ready - now, 200'000));
         }
         std::array<pollfd, 3> fds{
             {{wake_.get(), POLLIN, 0}, {listener_.fd(), POLLIN, 0}, {client_.get(), POLLIN, 0}}};
         const nfds_t n = client_ ? 3 : 2;
         timespec ts{timeout_us / 1'000'000, static_cast<long>(timeout_us % 1'000'000) * 1000L};
         const int rc = ::ppoll(fds.data(), n, &ts, nullptr);
-        if (rc <= 0) continue;              // timeout (a frame is due) or EINTR
+        if (rc <= 0) {  // nothing from the client: timeout (a frame is due) or EINTR
+            if (frame_due) produce_frame(drivers::monotonic_now_us());
+            continue;
+        }
         if (fds[0].revents != 0) continue;  // stop_ is set
         // The client first: a client that just closed must be gone before
         // the next one is accepted, or the newcomer would be refused as busy.
@@ -230,6 +239,7 @@ void VirtualCamera::Impl::run() {
             }
         }
         if (fds[1].revents != 0) accept_client();
+        if (frame_due && streaming_) produce_frame(drivers::monotonic_now_us());
     }
     drop_client();
 }

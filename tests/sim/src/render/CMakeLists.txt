@@ -10,11 +10,6 @@ target_include_directories(emask_sim_render PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # The noise loop's sqrt must not set errno, or it cannot be vectorised; the
 # renderer never needs errno from maths (inputs are clamped first).
 target_compile_options(emask_sim_render PRIVATE -fno-math-errno)
-# The simulated camera must keep its frame rate in every build, including the
-# Debug build the HIL tests run in: a renderer at -O0 cannot draw 1456x1088 at
-# 60 fps, and a slow camera would change what the firmware under test sees.
-# (A later -O flag overrides the build type's -O0.)
-target_compile_options(emask_sim_render PRIVATE -O2)
 
 set(render_test_dir ${CMAKE_CURRENT_SOURCE_DIR}/../../test/render)
 emask_add_gtest(emask_sim_render_test
