@@ -179,7 +179,6 @@ void Daemon::loop_once(int timeout_ms) {
     const MonotonicUs after = monotonic_now_us();
     service_health(after);
     if (state_.state() == hid::DaemonState::kBoot) service_boot(after);
-    service_homing(after);
     service_scan(after);
     service_tracking(after);
     if (after >= next_status_us_) publish_status(after, false);

@@ -113,7 +113,6 @@ private:
     void service_boot(drivers::MonotonicUs now);
     void service_scan(drivers::MonotonicUs now);
     void service_tracking(drivers::MonotonicUs now);
-    void service_homing(drivers::MonotonicUs now);
     void service_health(drivers::MonotonicUs now);
     void publish_status(drivers::MonotonicUs now, bool send_now);
     void notify_watchdog(drivers::MonotonicUs now);

@@ -120,8 +120,6 @@ void Daemon::begin_scan(const hid::StartScan& args, const char* why) {
                             {"max_gap_columns", geometry.max_gap_columns}});
 }
 
-void Daemon::service_homing(MonotonicUs) {}
-
 void Daemon::service_scan(MonotonicUs now) {
     const drivers::TurntableStatus table = table_->status();
     switch (scan_phase_) {
