@@ -5,16 +5,23 @@
 #   bench  Google Benchmark binaries, run with a short min-time as a smoke test
 #   lint   formatting checks
 
-# emask_add_gtest(NAME SOURCES ... LIBS ... [LABELS ...])   (default label: unit)
+# emask_add_gtest(NAME SOURCES ... LIBS ... [LABELS ...] [RUN_SERIAL])   (default label: unit)
 # One GoogleTest executable; every TEST() becomes its own CTest test.
+# RUN_SERIAL: ctest runs these tests alone, never beside another test (for
+# whole-appliance HIL runs whose simulated camera needs a core to keep real
+# time on a 2-core machine).
 function(emask_add_gtest name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "RUN_SERIAL" "" "SOURCES;LIBS;LABELS" ${ARGN})
   if(NOT ARG_LABELS)
     set(ARG_LABELS unit)
   endif()
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main emask_warnings)
-  gtest_discover_tests(${name} PROPERTIES LABELS "${ARG_LABELS}" DISCOVERY_TIMEOUT 60)
+  set(serial)
+  if(ARG_RUN_SERIAL)
+    set(serial RUN_SERIAL TRUE)
+  endif()
+  gtest_discover_tests(${name} PROPERTIES LABELS "${ARG_LABELS}" ${serial} DISCOVERY_TIMEOUT 60)
 endfunction()
 
 # emask_add_fuzzer(NAME SOURCES ... LIBS ...)
