@@ -10,6 +10,7 @@ add_library(emask_daemon_core STATIC
   daemon_session.cpp
   daemon_tracking.cpp
   device_check.cpp
+  safety_lines.cpp
   turntable_worker.cpp)
 target_link_libraries(emask_daemon_core
   PUBLIC emask_daemon_common emask_daemon_state emask_daemon_hid emask_daemon_storage

@@ -30,7 +30,7 @@ Daemon::Daemon(BoardConfig config, DaemonOptions options)
 
 Daemon::~Daemon() {
     // Safe state first: lights off and the table stopped, whatever happened.
-    if (gpio_) lights_gpio(false);
+    if (lines_) lights_gpio(false);
     if (table_ && table_->status().enabled) (void)table_->stop();
     if (active_camera_ != nullptr) (void)active_camera_->stop();
     // Workers: the storage thread ends an open session as incomplete before
@@ -38,6 +38,9 @@ Daemon::~Daemon() {
     storage_.reset();
     light_.reset();
     hid_.reset();
+    // The e-stop watcher holds a reference to the turntable worker: it goes
+    // first (and cuts the light lines once more on its way out).
+    lines_.reset();
 }
 
 drivers::Expected<std::unique_ptr<Daemon>> Daemon::create(BoardConfig config, DaemonOptions options) {
@@ -61,8 +64,6 @@ drivers::Status Daemon::open_devices() {
     // GPIO carries the e-stop input: without it the appliance must not run.
     auto gpio = drivers::open_gpio(config_.gpio.chip, config_.gpio.lines, "gpio");
     if (!gpio) return gpio.status();
-    gpio_ = std::move(gpio.value());
-    lights_gpio(false);
 
     auto store = SessionStore::open(config_.storage.path,
                                     StoreLimits{.max_bytes = config_.storage.max_bytes,
@@ -88,6 +89,9 @@ drivers::Status Daemon::open_devices() {
     auto table = TurntableWorker::start(std::move(bus.value()), config_.can.turntable, "can");
     if (!table) return table.status();
     table_ = std::move(table.value());
+    auto lines = SafetyLines::start(std::move(gpio.value()), *table_);
+    if (!lines) return lines.status();
+    lines_ = std::move(lines.value());
 
     auto camera = drivers::open_camera(config_.camera.tracking_camera.device, "camera.device");
     if (!camera) return camera.status();
@@ -131,7 +135,6 @@ int Daemon::run() {
 
 int Daemon::next_timeout_ms(MonotonicUs now) const {
     MonotonicUs next = std::min(next_status_us_, now + 100'000);
-    if (auto g = gpio_->next_deadline_us(); g && *g < next) next = *g;
     if (next_watchdog_us_ != 0 && next_watchdog_us_ < next) next = next_watchdog_us_;
     if (next <= now) return 0;
     // Round up: waking a little late is fine, spinning on 0 ms is not.
@@ -142,7 +145,7 @@ void Daemon::loop_once(int timeout_ms) {
     enum Slot { kSignal, kGpio, kCamera, kCommands, kLight, kStorage, kStrobe, kSlots };
     std::array<pollfd, kSlots> fds{};
     fds[kSignal] = {signal_fd_.get(), POLLIN, 0};
-    fds[kGpio] = {gpio_->event_fd(), POLLIN, 0};
+    fds[kGpio] = {lines_->event_fd(), POLLIN, 0};
     fds[kCamera] = {active_camera_ != nullptr ? active_camera_->wait_fd() : -1, POLLIN, 0};
     fds[kCommands] = {hid_->command_fd(), POLLIN, 0};
     fds[kLight] = {light_->event_fd(), POLLIN, 0};
@@ -156,7 +159,7 @@ void Daemon::loop_once(int timeout_ms) {
     // Safety inputs before anything else.
     const MonotonicUs woke = monotonic_now_us();
     std::array<MonotonicUs, 6> stamps{};
-    service_gpio();
+    service_safety_events();
     stamps[0] = monotonic_now_us();
     if (fds[kStrobe].revents & POLLIN) service_strobe_timer();
     const MonotonicUs now = monotonic_now_us();

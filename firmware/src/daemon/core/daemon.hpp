@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "daemon/core/safety_lines.hpp"
 #include "daemon/core/turntable_worker.hpp"
 #include "daemon/hid/hid_service.hpp"
 #include "daemon/light/light_worker.hpp"
@@ -104,7 +105,7 @@ private:
     void loop_once(int timeout_ms);
     int next_timeout_ms(drivers::MonotonicUs now) const;
     void service_turntable();
-    void service_gpio();
+    void service_safety_events();
     void service_camera(drivers::MonotonicUs now);
     void service_light_events();
     void service_storage_events();
@@ -140,7 +141,7 @@ private:
     void arm_strobe(drivers::MonotonicUs now);
 
     // safety
-    void on_estop(bool pressed, drivers::MonotonicUs edge_us);
+    void on_estop(const SafetyEvent& event);
     void fault(std::uint32_t bits, const std::string& reason);
     void make_safe(const char* why);  // lights off (GPIO at once, Modbus after), motion stopped
     void abort_activity(const std::string& reason);
@@ -153,7 +154,7 @@ private:
     DaemonOptions options_;
     DaemonStateMachine state_;
 
-    std::unique_ptr<drivers::Gpio> gpio_;
+    std::unique_ptr<SafetyLines> lines_;      // the GPIO lines, with the e-stop watcher thread
     std::unique_ptr<TurntableWorker> table_;  // the CAN bus and the drive master, on their own thread
     std::unique_ptr<drivers::Camera>
         camera_;  // the tracking camera (also the photo camera unless the board has two)

@@ -92,7 +92,7 @@ void Daemon::on_get_info(const hid::Command& command) {
     info.capabilities = hid::capability::kScan | hid::capability::kTrack | hid::capability::kLightCoax |
                         hid::capability::kLightPhoto | hid::capability::kLightLine |
                         hid::capability::kStorage;
-    if (gpio_->has(drivers::GpioRole::kStrobe)) info.capabilities |= hid::capability::kStrobe;
+    if (lines_->has(drivers::GpioRole::kStrobe)) info.capabilities |= hid::capability::kStrobe;
     info.max_spots = static_cast<std::uint16_t>(
         std::min<std::size_t>(kMaxTrackedSpots, hid::max_spots_per_frame(hid_->report_size())));
     auto text = [](std::string_view s) {

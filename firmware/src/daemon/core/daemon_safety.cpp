@@ -20,49 +20,42 @@ using drivers::MonotonicUs;
 
 void Daemon::lights_gpio(bool on) {
     if (!on) {
-        if (gpio_->has(GpioRole::kStrobe)) (void)gpio_->set(GpioRole::kStrobe, false);
+        if (lines_->has(GpioRole::kStrobe)) (void)lines_->set(GpioRole::kStrobe, false);
         strobe_high_ = false;
     }
-    if (drivers::Status s = gpio_->set(GpioRole::kLightEnable, on); !s) {
+    if (drivers::Status s = lines_->set(GpioRole::kLightEnable, on); !s) {
         log_error("gpio", {{"line", "light_enable"}, {"error", s.message()}});
+        on = false;  // refused (e-stop pressed) or failed: the light is not on
     }
-    if (!on && gpio_->has(GpioRole::kProjectorEnable)) (void)gpio_->set(GpioRole::kProjectorEnable, false);
+    if (!on && lines_->has(GpioRole::kProjectorEnable)) (void)lines_->set(GpioRole::kProjectorEnable, false);
     lights_on_ = on;
 }
 
-void Daemon::service_gpio() {
-    std::array<drivers::GpioEvent, 16> events{};
-    for (;;) {
-        auto n = gpio_->poll_events(events);
-        if (!n) {
-            log_error("gpio", {{"error", n.status().message()}});
-            return;
-        }
-        for (std::size_t i = 0; i < *n; ++i) {
-            const drivers::GpioEvent& e = events[i];
-            if (e.role == GpioRole::kEstop) {
-                on_estop(e.edge == drivers::GpioEdge::kRising, e.timestamp_us);
-            } else if (e.role == GpioRole::kStartButton && e.edge == drivers::GpioEdge::kRising) {
-                // The kiosk's start button: a scan with the board's defaults.
-                if (state_.state() == hid::DaemonState::kIdle) {
-                    log_notice("start_button", {});
-                    hid::StartScan args;
-                    args.columns = static_cast<std::uint16_t>(config_.calibration.panorama_columns);
-                    args.spin_speed_mdeg_per_s =
-                        static_cast<std::uint32_t>(config_.calibration.scan_speed_deg_per_s * 1000.0);
-                    begin_scan(args, "start button");
-                } else {
-                    log_info("start_button", {{"ignored", hid::to_string(state_.state())}});
-                }
+void Daemon::service_safety_events() {
+    SafetyEvent event;
+    while (lines_->pop_event(event)) {
+        const drivers::GpioEvent& e = event.gpio;
+        if (e.role == GpioRole::kEstop) {
+            on_estop(event);
+        } else if (e.role == GpioRole::kStartButton && e.edge == drivers::GpioEdge::kRising) {
+            // The kiosk's start button: a scan with the board's defaults.
+            if (state_.state() == hid::DaemonState::kIdle) {
+                log_notice("start_button", {});
+                hid::StartScan args;
+                args.columns = static_cast<std::uint16_t>(config_.calibration.panorama_columns);
+                args.spin_speed_mdeg_per_s =
+                    static_cast<std::uint32_t>(config_.calibration.scan_speed_deg_per_s * 1000.0);
+                begin_scan(args, "start button");
+            } else {
+                log_info("start_button", {{"ignored", hid::to_string(state_.state())}});
             }
         }
-        if (*n < events.size()) return;
     }
 }
 
-void Daemon::on_estop(bool pressed, MonotonicUs edge_us) {
+void Daemon::on_estop(const SafetyEvent& event) {
     const MonotonicUs now = monotonic_now_us();
-    if (!pressed) {
+    if (event.gpio.edge != drivers::GpioEdge::kRising) {
         estop_pressed_ = false;
         state_.cause_gone(hid::fault::kEstop, now);
         log_notice("estop", {{"pressed", false}});
@@ -70,17 +63,17 @@ void Daemon::on_estop(bool pressed, MonotonicUs edge_us) {
     }
     if (estop_pressed_) return;
     estop_pressed_ = true;
-    // 1. Power to the lights off and 2. quick stop on the bus, before anything else.
-    lights_gpio(false);
-    (void)table_->quick_stop();
-    const MonotonicUs reacted = monotonic_now_us();
-    last_estop_reaction_us_ = static_cast<std::int64_t>(reacted) - static_cast<std::int64_t>(edge_us);
+    // The safety thread has already cut the light power lines and sent the
+    // quick stop (SafetyLines::react); here the slower part follows.
+    lights_on_ = false;
+    strobe_high_ = false;
+    last_estop_reaction_us_ = event.reaction_us;
     log_notice("estop", {{"pressed", true},
-                         {"reaction_us", static_cast<long long>(last_estop_reaction_us_)},
-                         {"target_ms", config_.limits.estop_reaction_ms}});
-    // 3. The slow, independent cut and the bookkeeping.
+                         {"reaction_us", static_cast<long long>(event.reaction_us)},
+                         {"target_ms", config_.limits.estop_reaction_ms},
+                         {"seen_by_loop_us", static_cast<long long>(now - event.gpio.timestamp_us)}});
     (void)light_->all_off();
-    state_.raise(hid::fault::kEstop, "e-stop pressed", reacted);
+    state_.raise(hid::fault::kEstop, "e-stop pressed", now);
     abort_activity("e-stop pressed");
 }
 

@@ -58,6 +58,7 @@ void Daemon::service_storage_events() {
         switch (event.kind) {
             case StorageEvent::Kind::kSessionBegun:
                 active_session_ = event.session_id;
+                session_open_ = true;
                 log_info("session_begin", {{"session", event.session_id}});
                 break;
             case StorageEvent::Kind::kSessionBeginFailed:
@@ -79,6 +80,10 @@ void Daemon::service_storage_events() {
                 log_notice(
                     "session_end",
                     {{"session", event.session_id}, {"complete", committed}, {"detail", event.message}});
+                // The end of an earlier session can arrive after the next one
+                // began (stop tracking, start a scan at once): it only closes
+                // its own.
+                if (event.session_id != active_session_) break;
                 session_open_ = false;
                 if (scan_phase_ == ScanPhase::kWriting) {
                     scan_phase_ = ScanPhase::kNone;

@@ -101,7 +101,7 @@ void Daemon::begin_tracking_lights() {
     light_ticket_ = *ticket;
     light_ticket_done_ = false;
     strobe_.configure(period_us, exposure, light.settings.strobe_width_us);
-    strobe_enabled_ = gpio_->has(GpioRole::kStrobe);
+    strobe_enabled_ = lines_->has(GpioRole::kStrobe);
     track_started_us_ = now;
     phase_deadline_us_ = now + 3 * kSecond;
     track_phase_ = TrackPhase::kLightUp;
@@ -161,11 +161,11 @@ void Daemon::service_strobe_timer() {
     }
     const MonotonicUs now = monotonic_now_us();
     if (!strobe_high_) {
-        (void)gpio_->set(GpioRole::kStrobe, true);
+        (void)lines_->set(GpioRole::kStrobe, true);
         strobe_high_ = true;
         arm_timer(strobe_timer_.get(), std::max(strobe_pulse_->fall_us, now + 1));
     } else {
-        (void)gpio_->set(GpioRole::kStrobe, false);
+        (void)lines_->set(GpioRole::kStrobe, false);
         strobe_high_ = false;
         arm_strobe(now);
     }
