@@ -6,7 +6,6 @@
 #include <poll.h>
 #include <signal.h>
 #include <sys/signalfd.h>
-#include <sys/timerfd.h>
 #include <systemd/sd-daemon.h>
 
 #include <algorithm>
@@ -58,8 +57,6 @@ drivers::Status Daemon::open_devices() {
     ::sigprocmask(SIG_BLOCK, &mask, nullptr);
     signal_fd_ = drivers::UniqueFd(::signalfd(-1, &mask, SFD_NONBLOCK | SFD_CLOEXEC));
     if (!signal_fd_) return drivers::Status::from_errno(errno, "signalfd");
-    strobe_timer_ = drivers::UniqueFd(::timerfd_create(CLOCK_MONOTONIC, TFD_NONBLOCK | TFD_CLOEXEC));
-    if (!strobe_timer_) return drivers::Status::from_errno(errno, "timerfd_create");
 
     // GPIO carries the e-stop input: without it the appliance must not run.
     auto gpio = drivers::open_gpio(config_.gpio.chip, config_.gpio.lines, "gpio");
@@ -142,7 +139,7 @@ int Daemon::next_timeout_ms(MonotonicUs now) const {
 }
 
 void Daemon::loop_once(int timeout_ms) {
-    enum Slot { kSignal, kGpio, kCamera, kCommands, kLight, kStorage, kStrobe, kSlots };
+    enum Slot { kSignal, kGpio, kCamera, kCommands, kLight, kStorage, kSlots };
     std::array<pollfd, kSlots> fds{};
     fds[kSignal] = {signal_fd_.get(), POLLIN, 0};
     fds[kGpio] = {lines_->event_fd(), POLLIN, 0};
@@ -150,7 +147,6 @@ void Daemon::loop_once(int timeout_ms) {
     fds[kCommands] = {hid_->command_fd(), POLLIN, 0};
     fds[kLight] = {light_->event_fd(), POLLIN, 0};
     fds[kStorage] = {storage_->event_fd(), POLLIN, 0};
-    fds[kStrobe] = {strobe_timer_.get(), POLLIN, 0};
     const int n = ::poll(fds.data(), fds.size(), timeout_ms);
     if (n < 0 && errno != EINTR) {
         log_error("poll", {{"error", std::strerror(errno)}});
@@ -161,7 +157,6 @@ void Daemon::loop_once(int timeout_ms) {
     std::array<MonotonicUs, 6> stamps{};
     service_safety_events();
     stamps[0] = monotonic_now_us();
-    if (fds[kStrobe].revents & POLLIN) service_strobe_timer();
     const MonotonicUs now = monotonic_now_us();
     service_turntable();
     stamps[1] = monotonic_now_us();
@@ -295,8 +290,19 @@ void Daemon::service_health(MonotonicUs now) {
 
     // A clear-fault waiting for the drive to come back.
     if (pending_clear_) {
-        const bool drive_back =
+        // Back means healthy for longer than the heartbeat timeout: a drive
+        // that is brought up again but still sends no heartbeat faults
+        // within that time, and its cause is then not gone.
+        const bool healthy =
             !table.faulted() && table.phase == drivers::TurntablePhase::kRunning && table.enabled;
+        if (!healthy) {
+            pending_clear_->back_since_us = 0;
+        } else if (pending_clear_->back_since_us == 0) {
+            pending_clear_->back_since_us = now;
+        }
+        const MonotonicUs settle_us =
+            (static_cast<MonotonicUs>(table_->config().heartbeat_timeout_ms) + 200U) * 1000U;
+        const bool drive_back = healthy && now - pending_clear_->back_since_us >= settle_us;
         if (drive_back || now >= pending_clear_->deadline_us) {
             if (drive_back) state_.cause_gone(kDriveBits, now);
             const auto result = state_.clear(pending_clear_->mask, now);

@@ -28,7 +28,6 @@
 #include "daemon/pipeline/scan_pipeline.hpp"
 #include "daemon/pipeline/tracking_pipeline.hpp"
 #include "daemon/state/daemon_state.hpp"
-#include "daemon/state/strobe_timing.hpp"
 #include "daemon/storage/storage_worker.hpp"
 #include "emask/drivers/camera.hpp"
 #include "emask/drivers/can_bus.hpp"
@@ -95,6 +94,7 @@ private:
         std::uint16_t request_id = 0;
         std::uint32_t mask = 0;
         drivers::MonotonicUs deadline_us = 0;
+        drivers::MonotonicUs back_since_us = 0;  // the drive has looked healthy since then (0: not yet)
     };
 
     Daemon(BoardConfig config, DaemonOptions options);
@@ -110,7 +110,6 @@ private:
     void service_light_events();
     void service_storage_events();
     void service_commands();
-    void service_strobe_timer();
     void service_boot(drivers::MonotonicUs now);
     void service_scan(drivers::MonotonicUs now);
     void service_tracking(drivers::MonotonicUs now);
@@ -138,7 +137,6 @@ private:
     void finish_tracking(bool complete, const std::string& reason);
     drivers::Status start_camera(const drivers::CameraConfig& wanted, const char* mode);
     void stop_camera();
-    void arm_strobe(drivers::MonotonicUs now);
 
     // safety
     void on_estop(const SafetyEvent& event);
@@ -167,14 +165,9 @@ private:
     LatencyRecorder latency_;
     std::unique_ptr<TrackingPipeline> tracking_;
     std::unique_ptr<ScanPipeline> scan_;
-    StrobeScheduler strobe_;
 
     drivers::UniqueFd signal_fd_;
-    drivers::UniqueFd strobe_timer_;
     bool running_ = true;
-    bool strobe_high_ = false;
-    bool strobe_enabled_ = false;
-    std::optional<StrobePulse> strobe_pulse_;
 
     // boot
     drivers::MonotonicUs boot_started_us_ = 0;
@@ -207,6 +200,7 @@ private:
     TrackPhase track_phase_ = TrackPhase::kNone;
     protocol::hid::StartTracking track_args_{};
     drivers::MonotonicUs track_started_us_ = 0;
+    std::uint32_t strobe_width_us_ = 0;
     std::vector<tracker::Seed> seeds_;  // complete seed list from set-spots
     std::vector<tracker::Seed> seeds_building_;
     std::uint16_t seeds_expected_ = 0;

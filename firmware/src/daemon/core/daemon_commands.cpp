@@ -238,10 +238,10 @@ void Daemon::on_clear_fault(std::uint16_t request_id, const hid::ClearFault& arg
     constexpr std::uint32_t kDriveBits = hid::fault::kDriveFault | hid::fault::kDriveHeartbeat;
     if ((mask & kDriveBits & state_.latched_faults()) != 0 && table_->status().faulted()) {
         // The drive must be reset and brought up again before its cause can
-        // be gone: answer once it is back (or after 5 s with what remains).
+        // be gone: answer once it is back (or after 6 s with what remains).
         (void)table_->fault_reset();
         (void)table_->enable();
-        pending_clear_ = PendingClear{request_id, args.mask, now + 5'000'000U};
+        pending_clear_ = PendingClear{request_id, args.mask, now + 6'000'000U, 0};
         return;
     }
     const auto result = state_.clear(args.mask, now);

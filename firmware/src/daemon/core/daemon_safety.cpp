@@ -19,10 +19,7 @@ using drivers::monotonic_now_us;
 using drivers::MonotonicUs;
 
 void Daemon::lights_gpio(bool on) {
-    if (!on) {
-        if (lines_->has(GpioRole::kStrobe)) (void)lines_->set(GpioRole::kStrobe, false);
-        strobe_high_ = false;
-    }
+    if (!on) lines_->strobe_stop();
     if (drivers::Status s = lines_->set(GpioRole::kLightEnable, on); !s) {
         log_error("gpio", {{"line", "light_enable"}, {"error", s.message()}});
         on = false;  // refused (e-stop pressed) or failed: the light is not on
@@ -66,7 +63,6 @@ void Daemon::on_estop(const SafetyEvent& event) {
     // The safety thread has already cut the light power lines and sent the
     // quick stop (SafetyLines::react); here the slower part follows.
     lights_on_ = false;
-    strobe_high_ = false;
     last_estop_reaction_us_ = event.reaction_us;
     log_notice("estop", {{"pressed", true},
                          {"reaction_us", static_cast<long long>(event.reaction_us)},

@@ -6,8 +6,8 @@
 // The strobe: the light controller fires one pulse of the configured width on
 // each rising edge of the STROBE line. The camera free-runs, so the loop
 // predicts the next exposure from the frames it has seen (StrobeScheduler) and
-// raises the line from a timerfd just before it.
-#include <sys/timerfd.h>
+// raises the line just before it — on the lines thread (SafetyLines), so a
+// long control-loop turn cannot leave a frame dark.
 
 #include <algorithm>
 #include <cmath>
@@ -30,19 +30,6 @@ constexpr MonotonicUs kSecond = 1'000'000U;
 // Margin kept between the end of the light pulse and the end of the
 // exposure, for the jitter of the predicted exposure start.
 constexpr std::uint32_t kStrobeMarginUs = 200;
-
-void arm_timer(int fd, MonotonicUs at_us) {
-    itimerspec spec{};
-    spec.it_value.tv_sec = static_cast<time_t>(at_us / kSecond);
-    spec.it_value.tv_nsec = static_cast<long>((at_us % kSecond) * 1000U);
-    if (spec.it_value.tv_sec == 0 && spec.it_value.tv_nsec == 0) spec.it_value.tv_nsec = 1;
-    ::timerfd_settime(fd, TFD_TIMER_ABSTIME, &spec, nullptr);
-}
-
-void disarm_timer(int fd) {
-    itimerspec spec{};
-    ::timerfd_settime(fd, 0, &spec, nullptr);
-}
 
 }  // namespace
 
@@ -100,8 +87,7 @@ void Daemon::begin_tracking_lights() {
     }
     light_ticket_ = *ticket;
     light_ticket_done_ = false;
-    strobe_.configure(period_us, exposure, light.settings.strobe_width_us);
-    strobe_enabled_ = lines_->has(GpioRole::kStrobe);
+    strobe_width_us_ = light.settings.strobe_width_us;
     track_started_us_ = now;
     phase_deadline_us_ = now + 3 * kSecond;
     track_phase_ = TrackPhase::kLightUp;
@@ -132,7 +118,7 @@ void Daemon::service_tracking(MonotonicUs now) {
         fault(hid::fault::kCameraFault, s.message());
         return;
     }
-    strobe_.reset();
+    lines_->strobe_start(1'000'000U / track_args_.frame_rate_hz, track_args_.exposure_us, strobe_width_us_);
     track_phase_ = TrackPhase::kRunning;
 }
 
@@ -140,42 +126,13 @@ void Daemon::tracking_frame(const drivers::Frame& frame, MonotonicUs dequeued_us
     const drivers::FrameMeta& meta = frame.meta();
     const TrackingFrameResult r = tracking_->on_frame(frame.view(), meta, dequeued_us, *hid_, *storage_);
     if (r.seeded) log_info("tracking_seeded", {{"spots", r.spots}});
-    if (strobe_enabled_) {
-        strobe_.on_frame(meta.sequence, meta.mid_exposure_us);
-        if (!strobe_pulse_) arm_strobe(monotonic_now_us());
-    }
-}
-
-void Daemon::arm_strobe(MonotonicUs now) {
-    strobe_pulse_ = strobe_.next_pulse(now);
-    if (!strobe_pulse_) return;
-    arm_timer(strobe_timer_.get(), strobe_pulse_->rise_us);
-}
-
-void Daemon::service_strobe_timer() {
-    std::uint64_t expirations = 0;
-    [[maybe_unused]] const ssize_t n = ::read(strobe_timer_.get(), &expirations, sizeof expirations);
-    if (!strobe_pulse_ || track_phase_ != TrackPhase::kRunning || !lights_on_) {
-        strobe_pulse_.reset();
-        return;
-    }
-    const MonotonicUs now = monotonic_now_us();
-    if (!strobe_high_) {
-        (void)lines_->set(GpioRole::kStrobe, true);
-        strobe_high_ = true;
-        arm_timer(strobe_timer_.get(), std::max(strobe_pulse_->fall_us, now + 1));
-    } else {
-        (void)lines_->set(GpioRole::kStrobe, false);
-        strobe_high_ = false;
-        arm_strobe(now);
-    }
+    lines_->strobe_frame(meta.sequence, meta.mid_exposure_us);
 }
 
 void Daemon::finish_tracking(bool complete, const std::string& reason) {
     if (track_phase_ == TrackPhase::kNone) return;
     const MonotonicUs now = monotonic_now_us();
-    disarm_timer(strobe_timer_.get());
-    strobe_pulse_.reset();
+    lines_->strobe_stop();
     stop_camera();
     lights_gpio(false);
     (void)light_->all_off();
@@ -187,7 +144,9 @@ void Daemon::finish_tracking(bool complete, const std::string& reason) {
                         {"exposure_us", track_args_.exposure_us},
                         {"spot_size_px", track_args_.spot_size_q4_px / 16.0},
                         {"seed_mode", track_args_.seed_mode == hid::SeedMode::kListed ? "listed" : "auto"},
-                        {"max_spots", track_args_.max_spots}};
+                        {"max_spots", track_args_.max_spots},
+                        {"strobe_pulses", lines_->strobe_pulses()},
+                        {"strobe_late_edges", lines_->strobe_late_edges()}};
     if (tracking_) meta["tracker"] = tracking_->summary_json();
     meta["latency"] = latency_.to_json();
     const HidServiceStats hs = hid_->stats();

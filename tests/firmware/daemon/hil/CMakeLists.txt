@@ -13,6 +13,7 @@ if(TARGET emaskd)
       faults_test.cpp
       memory_test.cpp
     LIBS emask_daemon_test_support
-    LABELS hil)
+    LABELS hil
+    RUN_SERIAL)
   add_dependencies(emaskd_hil_test emaskd)
 endif()
