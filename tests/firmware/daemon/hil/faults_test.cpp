@@ -133,8 +133,11 @@ TEST(EmaskdHilFaults, LightControllerTimeoutLatchesAndClearsOnceItAnswersAgain) 
     DeviceClient& c = *(*app)->client;
     const auto t0 = monotonic_now_us();
     ASSERT_TRUE((*app)->ctl("fault modbus.timeout on"));
-    auto latched = c.wait_status(
-        [](const ph::Status& s) { return (s.fault_bits & ph::fault::kLightTimeout) != 0; }, 10s);
+    auto latched =
+        c.wait_status([](const ph::Status& s) { return (s.fault_bits & ph::fault::kLightTimeout) != 0; },
+                      // 3 failed operations of 3 x 400 ms attempts (boards/sim/board.toml)
+                      // between feeds and status polls: about 7 s.
+                      15s);
     ASSERT_TRUE(latched) << latched.status().message() << "\n" << (*app)->diagnostics();
     report_figure("modbus_timeout_to_fault_ms", seconds_since(t0) * 1000.0, "ms");
     EXPECT_EQ(latched->state, ph::DaemonState::kFault) << describe(*latched);
