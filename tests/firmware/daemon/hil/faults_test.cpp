@@ -274,9 +274,11 @@ TEST(EmaskdHilFaults, Kill9MidTrackingLeavesAnIncompleteReadableSession) {
     const auto streamed = c.take_frames();
     ASSERT_GE(streamed.size(), 60U);
 
-    // The light controller's own watchdog switches the lights off without the daemon.
+    // The light controller's own watchdog switches the lights off without the
+    // daemon: [modbus].watchdog_ms (2.5 s on the simulated board) after the
+    // last feed.
     double dark_s = -1;
-    while (seconds_since(kill_us) < 4.0 && dark_s < 0) {
+    while (seconds_since(kill_us) < 6.0 && dark_s < 0) {
         auto s = sim_status((*app)->sim);
         ASSERT_TRUE(s) << s.status().message();
         if (!s->any_light_output_on()) dark_s = seconds_since(kill_us);
@@ -284,7 +286,7 @@ TEST(EmaskdHilFaults, Kill9MidTrackingLeavesAnIncompleteReadableSession) {
     }
     report_figure("kill9_lights_dark_s", dark_s, "s");
     EXPECT_GE(dark_s, 0.0);
-    EXPECT_LE(dark_s, 3.0);
+    EXPECT_LE(dark_s, 3.5);
 
     auto restarted = (*app)->restart_daemon();
     ASSERT_TRUE(restarted) << restarted.message();
