@@ -17,19 +17,6 @@ namespace modbus = protocol::modbus;
 using drivers::monotonic_now_us;
 using drivers::MonotonicUs;
 
-namespace {
-
-modbus::LightChannel to_modbus(hid::LightChannel channel) {
-    switch (channel) {
-        case hid::LightChannel::kCoax: return modbus::LightChannel::kCoax;
-        case hid::LightChannel::kPhoto: return modbus::LightChannel::kPhoto;
-        case hid::LightChannel::kLine: return modbus::LightChannel::kLine;
-    }
-    return modbus::LightChannel::kCoax;
-}
-
-}  // namespace
-
 void Daemon::reply(std::uint16_t request_id, hid::Opcode opcode, hid::ResultCode code) {
     hid::Reply r;
     r.request_id = request_id;
@@ -219,7 +206,7 @@ void Daemon::on_set_light(std::uint16_t request_id, const hid::SetLight& args) {
     }
     const LimitedLight limited = limit_light(args, config_.limits, period, exposure);
     if (limited.limited) log_notice("light_limited", {{"note", limited.note}});
-    const modbus::LightChannel channel = to_modbus(args.channel);
+    const modbus::LightChannel channel = to_modbus_channel(args.channel);
     host_light_[modbus::index_of(channel)] = limited.settings;
     auto ticket = light_->apply(channel, limited.settings);
     if (!ticket) {
