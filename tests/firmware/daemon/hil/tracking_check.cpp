@@ -88,7 +88,10 @@ TrackingAccuracy check_against_truth(const std::vector<AssembledFrame>& frames,
     // Blinks: follow each dot's track (the id it matched most) through the
     // frames where the truth says the dot is hidden.
     std::ostringstream detail;
-    for (const auto& [dot, ids] : votes) {
+    for (const auto& vote : votes) {
+        // Named copies, not a structured binding: clang 14 cannot capture one in a lambda.
+        const auto dot = vote.first;
+        const auto& ids = vote.second;
         const auto track = std::max_element(ids.begin(), ids.end(), [](const auto& x, const auto& y) {
                                return x.second < y.second;
                            })->first;

@@ -58,6 +58,20 @@ struct DeviceClientCounters {
     std::uint64_t commands_sent = 0;
 };
 
+// One fetch-blob in progress. At namespace scope rather than nested in
+// DeviceClient: clang evaluates std::optional's is_constructible for a nested
+// class with default member initialisers while the enclosing class is still
+// incomplete, and then refuses emplace().
+struct BlobTransfer {
+    protocol::hid::BlobReceiver receiver;
+    std::vector<std::uint8_t> data;
+    bool complete = false;
+    bool gap = false;
+    bool failed = false;
+    std::string failure;
+    drivers::MonotonicUs last_chunk_us = 0;
+};
+
 class DeviceClient {
 public:
     // Opens `hidsock:PATH`, retrying until the daemon's device end is on the
@@ -122,16 +136,6 @@ public:
     std::uint16_t next_request_id() noexcept { return ++request_id_ == 0 ? ++request_id_ : request_id_; }
 
 private:
-    struct BlobTransfer {
-        protocol::hid::BlobReceiver receiver;
-        std::vector<std::uint8_t> data;
-        bool complete = false;
-        bool gap = false;
-        bool failed = false;
-        std::string failure;
-        drivers::MonotonicUs last_chunk_us = 0;
-    };
-
     explicit DeviceClient(std::unique_ptr<drivers::HidEndpoint> endpoint);
     // Sends one encoded command report, retrying while the OUT slot is busy
     // or the link is down, until `deadline_us`.
