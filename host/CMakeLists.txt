@@ -10,7 +10,7 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio photo cal
 
 # The head model (issue 7): one library per folder, each with its own owner.
 add_subdirectory(src/model)
-foreach(part modelio mesh texture warp render)
+foreach(part modelio mesh texture warp render device live view)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/${part}/CMakeLists.txt)
     add_subdirectory(src/${part})
   endif()
@@ -39,14 +39,19 @@ target_link_libraries(emask_host PUBLIC emask_firmware_slitscan)
 
 # The head-model commands: model, warp, render.
 target_link_libraries(emask_host PUBLIC emask_host_model)
-foreach(lib emask_host_modelio emask_host_mesh emask_host_texture emask_host_warp emask_host_render)
+foreach(lib emask_host_modelio emask_host_mesh emask_host_texture emask_host_warp emask_host_render
+            emask_host_device emask_host_live emask_host_view)
   if(TARGET ${lib})
     target_link_libraries(emask_host PUBLIC ${lib})
   endif()
 endforeach()
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/cli/model_commands.cmake)
-  include(${CMAKE_CURRENT_SOURCE_DIR}/src/cli/model_commands.cmake)
-endif()
+# The live appliance (issue 8): device commands, live tracking, the viewer;
+# each fragment lists its own files.
+foreach(fragment model_commands device_commands live_commands view_commands)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/cli/${fragment}.cmake)
+    include(${CMAKE_CURRENT_SOURCE_DIR}/src/cli/${fragment}.cmake)
+  endif()
+endforeach()
 
 add_executable(emask src/main.cpp)
 target_compile_definitions(emask PRIVATE EMASK_VERSION="${PROJECT_VERSION}")

@@ -12,7 +12,7 @@ target_compile_definitions(emask_track_cli_test PRIVATE EMASK_BIN="$<TARGET_FILE
 add_dependencies(emask_track_cli_test emask)
 
 # The head model, warping and rendering (issue 7): one folder per part.
-foreach(part formats modelio model mesh texture warp render)
+foreach(part formats modelio model mesh texture warp render device cli live view)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
     add_subdirectory(${part})
   endif()

@@ -72,11 +72,11 @@ struct DeviceClientCounters {
     std::uint64_t replies = 0;
     std::uint64_t stray_replies = 0;  // a Reply nobody was waiting for
     std::uint64_t frame_parts = 0;
-    std::uint64_t frames = 0;              // complete frames presented
-    std::uint64_t frames_incomplete = 0;   // a part went missing (never presented)
-    std::uint64_t parts_orphaned = 0;      // parts of a frame whose start was missed
-    std::uint64_t frame_seq_gaps = 0;      // gaps in frame_seq between complete frames
-    std::uint64_t frames_skipped = 0;      // frames missing in those gaps, in total
+    std::uint64_t frames = 0;             // complete frames presented
+    std::uint64_t frames_incomplete = 0;  // a part went missing (never presented)
+    std::uint64_t parts_orphaned = 0;     // parts of a frame whose start was missed
+    std::uint64_t frame_seq_gaps = 0;     // gaps in frame_seq between complete frames
+    std::uint64_t frames_skipped = 0;     // frames missing in those gaps, in total
     std::uint64_t blob_chunks = 0;
     std::uint64_t blob_chunks_ignored = 0;  // no transfer of that blob_id running
     std::uint64_t blob_resumes = 0;         // fetch-blob sent again at the resume offset
@@ -96,6 +96,12 @@ struct CommandPolicy {
 
 // Progress of a blob transfer: bytes held so far and the whole length.
 using BlobProgress = std::function<void(std::uint64_t done_bytes, std::uint64_t total_bytes)>;
+// The blob's bytes as they arrive, in order: `bytes` sit at `offset` of the
+// whole blob and continue what came before, except after a restart from 0
+// (the blob changed during the transfer), where `offset` is lower than the
+// end so far: drop what lies at or after it. Lets a caller keep what arrived
+// (NAME.partial) even when the transfer then fails or the process dies.
+using BlobSink = std::function<void(std::uint64_t offset, std::span<const std::uint8_t> bytes)>;
 
 class DeviceClient {
 public:
@@ -105,6 +111,9 @@ public:
     // udev rule installed?)", kPermission naming the udev rule, kProtocol for
     // another report size, kInvalidArgument for a malformed URL.
     static Expected<DeviceClient> connect(const std::string& url, std::chrono::milliseconds timeout);
+    // Wraps an endpoint that is already open (a host-side one: a test's
+    // scripted endpoint, or one the caller opened itself); url() is its URL.
+    static DeviceClient adopt(std::unique_ptr<drivers::HidEndpoint> endpoint);
 
     DeviceClient(DeviceClient&&) noexcept;
     DeviceClient& operator=(DeviceClient&&) noexcept;
@@ -164,13 +173,15 @@ public:
     // caller already holds: `prefix` must be those bytes, so that the whole
     // blob's CRC-32 can be checked). Asks again at the resume offset on a gap
     // or when chunks stall for 1 s, starts from 0 if the blob changed, and
-    // checks the whole blob's CRC-32. Returns the bytes from `offset` on.
+    // checks the whole blob's CRC-32. Returns the bytes from `offset` on;
+    // `sink` (optional) sees them as they arrive, before the final check.
     // Errors: kNotFound (the device answered not-found), kProtocol (another
     // result, a CRC mismatch, an overrun), kTimeout (not complete in time).
     Expected<std::vector<std::uint8_t>> fetch_blob(std::uint32_t session, const std::string& name,
                                                    std::chrono::milliseconds timeout,
                                                    std::span<const std::uint8_t> prefix = {},
-                                                   const BlobProgress& progress = {});
+                                                   const BlobProgress& progress = {},
+                                                   const BlobSink& sink = {});
 
     // Reads and sorts reports for this long (also while the link is down).
     void pump(std::chrono::milliseconds for_how_long);
@@ -198,7 +209,8 @@ private:
 // → kIo, fault-active → kUnsupported naming the fault bits, internal-error
 // → kProtocol "the firmware failed (see its log)". Every message names the
 // opcode and the result code's name.
-Status check_reply(const protocol::hid::Reply& reply, const std::optional<protocol::hid::Status>& last_status);
+Status check_reply(const protocol::hid::Reply& reply,
+                   const std::optional<protocol::hid::Status>& last_status);
 
 // "estop|drive_heartbeat" for fault bits (docs/protocol.md §1.5); "none" for 0.
 std::string fault_names(std::uint32_t fault_bits);

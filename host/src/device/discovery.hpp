@@ -44,6 +44,7 @@ struct DeviceSelector {
     std::string url;
     std::string serial;
 };
-drivers::Expected<std::string> resolve_device(const DeviceSelector& selector, const DiscoveryOptions& options);
+drivers::Expected<std::string> resolve_device(const DeviceSelector& selector,
+                                              const DiscoveryOptions& options);
 
 }  // namespace emask::host::device

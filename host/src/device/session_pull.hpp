@@ -27,23 +27,24 @@ struct PulledFile {
 struct PullResult {
     std::uint32_t session_id = 0;
     std::string dir;
-    bool complete = false;     // the device's flag: the session ended normally
-    std::string kind;          // "scan" or "track"
+    bool complete = false;          // the device's flag: the session ended normally
+    std::string kind;               // "scan" or "track"
     std::string incomplete_reason;  // metadata.json's, when incomplete
     std::vector<PulledFile> files;
 };
 
 // Called as bytes arrive: file name, bytes of it so far, its size, and the
 // whole session's bytes so far and total.
-using PullProgress = std::function<void(const std::string& name, std::uint64_t file_done, std::uint64_t file_total,
-                                        std::uint64_t all_done, std::uint64_t all_total)>;
+using PullProgress =
+    std::function<void(const std::string& name, std::uint64_t file_done, std::uint64_t file_total,
+                       std::uint64_t all_done, std::uint64_t all_total)>;
 
 // Pulls session `session_id` into `dir` (created). Errors: kNotFound (no such
 // session), kProtocol (metadata.json unreadable or without a files table, a
 // CRC mismatch against the table), kIo naming the local path, and
 // fetch_blob's. On error the .partial files stay for the next try.
-drivers::Expected<PullResult> pull_session(DeviceClient& client, std::uint32_t session_id, const std::string& dir,
-                                           const PullProgress& progress = {},
-                                           std::chrono::milliseconds per_file_timeout = std::chrono::seconds(120));
+drivers::Expected<PullResult> pull_session(
+    DeviceClient& client, std::uint32_t session_id, const std::string& dir, const PullProgress& progress = {},
+    std::chrono::milliseconds per_file_timeout = std::chrono::seconds(120));
 
 }  // namespace emask::host::device

@@ -48,7 +48,7 @@ TEST(EmaskdHil, GetInfoDescribesTheSimulatedBoard) {
     auto app = Appliance::start({});
     ASSERT_TRUE(app) << app.status().message();
     DeviceClient& c = *(*app)->client;
-    auto r = c.command(ph::GetInfo{}, 2s);
+    auto r = c.command(ph::GetInfo{}, within(2s));
     ASSERT_TRUE(r) << r.status().message();
     ASSERT_EQ(r->result, ph::ResultCode::kOk);
     EXPECT_EQ(r->opcode, ph::Opcode::kGetInfo);
@@ -66,7 +66,7 @@ TEST(EmaskdHil, GetInfoDescribesTheSimulatedBoard) {
     EXPECT_EQ(info->capabilities & ~ph::capability::kAll, 0U);
     // get-status: an empty ok Reply and a Status right after it.
     c.clear_status_history();
-    auto st = c.command(ph::GetStatus{}, 2s);
+    auto st = c.command(ph::GetStatus{}, within(2s));
     ASSERT_TRUE(st) << st.status().message();
     EXPECT_EQ(st->result, ph::ResultCode::kOk);
     EXPECT_EQ(st->payload_length, 0U);
@@ -119,7 +119,7 @@ TEST(EmaskdHil, AnswersUnknownAndMalformedCommandsWithoutDroppingThem) {
     // Valid on the wire, not acceptable: exposure longer than the frame period.
     ph::StartTracking slow = tracking_request();
     slow.exposure_us = 20000;
-    auto bad_arg = c.command(slow, 2s);
+    auto bad_arg = c.command(slow, within(2s));
     ASSERT_TRUE(bad_arg) << bad_arg.status().message();
     EXPECT_EQ(bad_arg->result, ph::ResultCode::kBadArgument);
 
@@ -127,7 +127,7 @@ TEST(EmaskdHil, AnswersUnknownAndMalformedCommandsWithoutDroppingThem) {
     auto idle = wait_state(c, ph::DaemonState::kIdle, 1s);
     ASSERT_TRUE(idle) << idle.status().message();
     EXPECT_EQ(idle->fault_bits, 0U);
-    auto info = c.command(ph::GetInfo{}, 2s);
+    auto info = c.command(ph::GetInfo{}, within(2s));
     ASSERT_TRUE(info) << info.status().message();
     EXPECT_EQ(info->result, ph::ResultCode::kOk);
     EXPECT_EQ(c.counters().stray_replies, 0U);
@@ -139,10 +139,10 @@ TEST(EmaskdHil, RefusesCommandsThatDoNotFitTheState) {
     ASSERT_TRUE(app) << app.status().message();
     DeviceClient& c = *(*app)->client;
     // Idle: stop and clear-fault with nothing latched are harmless.
-    auto stop_idle = c.command(ph::Stop{}, 2s);
+    auto stop_idle = c.command(ph::Stop{}, within(2s));
     ASSERT_TRUE(stop_idle) << stop_idle.status().message();
     EXPECT_EQ(stop_idle->result, ph::ResultCode::kOk);
-    auto clear = c.command(ph::ClearFault{0}, 2s);
+    auto clear = c.command(ph::ClearFault{0}, within(2s));
     ASSERT_TRUE(clear) << clear.status().message();
     EXPECT_EQ(clear->result, ph::ResultCode::kOk);
 
@@ -153,7 +153,7 @@ TEST(EmaskdHil, RefusesCommandsThatDoNotFitTheState) {
     for (const ph::CommandArgs& args :
          {ph::CommandArgs{tracking_request()}, ph::CommandArgs{ph::StartScan{2048, 60000, 0}},
           ph::CommandArgs{ph::DeleteSession{*session}}}) {
-        auto r = c.command(args, 2s);
+        auto r = c.command(args, within(2s));
         ASSERT_TRUE(r) << r.status().message();
         EXPECT_EQ(r->result, ph::ResultCode::kBadState) << ph::to_string(ph::opcode_of(args));
     }
@@ -162,7 +162,7 @@ TEST(EmaskdHil, RefusesCommandsThatDoNotFitTheState) {
     auto listed = c.list_sessions();
     ASSERT_TRUE(listed) << listed.status().message();
 
-    auto stop = c.command(ph::Stop{}, 2s);
+    auto stop = c.command(ph::Stop{}, within(2s));
     ASSERT_TRUE(stop) << stop.status().message();
     EXPECT_EQ(stop->result, ph::ResultCode::kOk);
     auto idle = wait_state(c, ph::DaemonState::kIdle, 10s);

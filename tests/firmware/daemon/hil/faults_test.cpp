@@ -82,10 +82,10 @@ TEST(EmaskdHilFaults, EstopMidScanStopsTheTableAndTheLightsAndKeepsTheSession) {
     ASSERT_TRUE((*app)->ctl("fault gpio.estop off"));
     auto fault = wait_state(c, ph::DaemonState::kFault, 2s);
     ASSERT_TRUE(fault) << fault.status().message();
-    auto refused = c.command(ph::StartScan{2048, 60000, 0}, 2s);
+    auto refused = c.command(ph::StartScan{2048, 60000, 0}, within(2s));
     ASSERT_TRUE(refused);
     EXPECT_EQ(refused->result, ph::ResultCode::kFaultActive);
-    auto clear = c.command(ph::ClearFault{0}, 6s);
+    auto clear = c.command(ph::ClearFault{0}, within(6s));
     ASSERT_TRUE(clear) << clear.status().message();
     EXPECT_EQ(clear->result, ph::ResultCode::kOk);
     auto idle = wait_state(c, ph::DaemonState::kIdle, 6s);
@@ -117,7 +117,7 @@ TEST(EmaskdHilFaults, DriveHeartbeatLossMidScanLatchesItsFault) {
     EXPECT_EQ(j->value("complete", true), false);
     // The drive keeps its heartbeat off: clear-fault may answer either way,
     // but the daemon must not settle in Idle with a silent drive.
-    auto clear = c.command(ph::ClearFault{ph::fault::kDriveHeartbeat}, 8s);
+    auto clear = c.command(ph::ClearFault{ph::fault::kDriveHeartbeat}, within(8s));
     ASSERT_TRUE(clear) << clear.status().message();
     EXPECT_TRUE(clear->result == ph::ResultCode::kOk || clear->result == ph::ResultCode::kFaultActive)
         << ph::to_string(clear->result);
@@ -141,10 +141,10 @@ TEST(EmaskdHilFaults, LightControllerTimeoutLatchesAndClearsOnceItAnswersAgain) 
     ASSERT_TRUE(latched) << latched.status().message() << "\n" << (*app)->diagnostics();
     report_figure("modbus_timeout_to_fault_ms", seconds_since(t0) * 1000.0, "ms");
     EXPECT_EQ(latched->state, ph::DaemonState::kFault) << describe(*latched);
-    auto active = c.command(ph::ClearFault{0}, 3s);
+    auto active = c.command(ph::ClearFault{0}, within(3s));
     ASSERT_TRUE(active) << active.status().message();
     EXPECT_EQ(active->result, ph::ResultCode::kFaultActive);
-    auto refused = c.command(tracking_request(), 2s);
+    auto refused = c.command(tracking_request(), within(2s));
     ASSERT_TRUE(refused);
     EXPECT_EQ(refused->result, ph::ResultCode::kFaultActive);
 
@@ -153,7 +153,7 @@ TEST(EmaskdHilFaults, LightControllerTimeoutLatchesAndClearsOnceItAnswersAgain) 
     ph::ResultCode last = ph::ResultCode::kFaultActive;
     while (last != ph::ResultCode::kOk && seconds_since(t1) < 10.0) {
         c.pump(500ms);
-        auto r = c.command(ph::ClearFault{0}, 3s);
+        auto r = c.command(ph::ClearFault{0}, within(3s));
         ASSERT_TRUE(r) << r.status().message();
         last = r->result;
     }
@@ -226,7 +226,7 @@ TEST(EmaskdHilFaults, UnpluggedHostLosesNoRecordedFrames) {
     ASSERT_TRUE(back) << back.status().message() << "\n" << (*app)->diagnostics();
     report_figure("hid_replug_to_status_ms", seconds_since(replug_us) * 1000.0, "ms");
     c.pump(500ms);
-    auto stop = c.command(ph::Stop{}, 3s);
+    auto stop = c.command(ph::Stop{}, within(3s));
     ASSERT_TRUE(stop) << stop.status().message();
     ASSERT_TRUE(wait_state(c, ph::DaemonState::kIdle, 5s));
     const auto streamed = c.take_frames();

@@ -25,7 +25,7 @@ drivers::Expected<ph::Status> wait_state(DeviceClient& client, ph::DaemonState s
 
 drivers::Expected<std::uint32_t> start_scan(DeviceClient& client, std::uint16_t columns,
                                             std::uint32_t speed_mdeg_per_s, std::uint16_t options) {
-    auto r = client.command(ph::StartScan{columns, speed_mdeg_per_s, options}, 2s);
+    auto r = client.command(ph::StartScan{columns, speed_mdeg_per_s, options}, within(2s));
     if (!r) return r.status();
     if (r->result != ph::ResultCode::kOk && r->result != ph::ResultCode::kLimited)
         return Status(StatusCode::kProtocol, std::string("start-scan answered ") + ph::to_string(r->result));
@@ -60,7 +60,7 @@ ph::StartTracking tracking_request(std::uint16_t max_spots) {
 }
 
 drivers::Expected<std::uint32_t> start_tracking(DeviceClient& client, const ph::StartTracking& request) {
-    auto r = client.command(request, 2s);
+    auto r = client.command(request, within(2s));
     if (!r) return r.status();
     if (r->result != ph::ResultCode::kOk && r->result != ph::ResultCode::kLimited)
         return Status(StatusCode::kProtocol,
@@ -77,7 +77,7 @@ drivers::Expected<ph::SessionEntry> wait_session(DeviceClient& client, std::uint
     const auto end = std::chrono::steady_clock::now() + timeout;
     std::string last = "never listed";
     for (;;) {
-        auto sessions = client.list_sessions(3s);
+        auto sessions = client.list_sessions(within(3s));
         if (sessions) {
             for (const ph::SessionEntry& e : *sessions) {
                 if (e.session_id != id) continue;

@@ -32,7 +32,7 @@ TEST(EmaskdHilMemory, PeakResidentSetStaysWithinTheBudgets) {
     auto tracking = start_tracking(*a.client, tracking_request(64));
     ASSERT_TRUE(tracking) << tracking.status().message();
     (void)pump_sampling(a, 4000ms, [](const ph::Status&) { return false; });
-    auto stop = a.client->command(ph::Stop{}, 2s);
+    auto stop = a.client->command(ph::Stop{}, within(2s));
     ASSERT_TRUE(stop) << stop.status().message();
     ASSERT_TRUE(pump_sampling(a, 5s, [](const ph::Status& s) { return s.state == ph::DaemonState::kIdle; }));
     const double tracking_mb = static_cast<double>(a.daemon->sample_rss()) / 1024.0;

@@ -21,7 +21,7 @@ TEST(EmaskdHil, TrackingStreamsTheTrueDotsAndRecordsWhatItStreamed) {
     auto session = start_tracking(c, tracking_request(64));
     ASSERT_TRUE(session) << session.status().message() << "\n" << (*app)->diagnostics();
     c.pump(5000ms);
-    auto stop = c.command(ph::Stop{}, 2s);
+    auto stop = c.command(ph::Stop{}, within(2s));
     ASSERT_TRUE(stop) << stop.status().message() << "\n" << (*app)->diagnostics();
     EXPECT_EQ(stop->result, ph::ResultCode::kOk);
     auto idle = wait_state(c, ph::DaemonState::kIdle, 5s);

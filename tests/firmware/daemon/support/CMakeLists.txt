@@ -1,13 +1,13 @@
 # emask_daemon_test_support: the harness of the whole-daemon HIL tests
 # (docs/firmware-tests.md): DaemonProcess runs the real emaskd, DeviceClient
-# is the host end of its HID link, and the truth helpers read what emask-sim
-# knows about its world. Host side only (OpenCV reads the PNGs).
+# is the host end of its HID link (the production one, emask_host_device:
+# docs/host-device.md), and the truth helpers read what emask-sim knows about
+# its world. Host side only (OpenCV reads the PNGs).
 find_package(nlohmann_json REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
 
 add_library(emask_daemon_test_support STATIC
   daemon_process.cpp
-  device_client.cpp
   sim_truth.cpp
   image.cpp
   panorama_compare.cpp
@@ -18,7 +18,7 @@ add_library(emask_daemon_test_support STATIC
 target_include_directories(emask_daemon_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(emask_daemon_test_support SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(emask_daemon_test_support
-  PUBLIC emask_sim_process emask::drivers emask::protocol nlohmann_json::nlohmann_json
+  PUBLIC emask_sim_process emask_host_device emask::drivers emask::protocol nlohmann_json::nlohmann_json
   PRIVATE ${OpenCV_LIBS} emask_warnings)
 if(TARGET emaskd)
   target_compile_definitions(emask_daemon_test_support PUBLIC EMASKD_BINARY="$<TARGET_FILE:emaskd>")

@@ -35,7 +35,7 @@ drivers::Expected<std::unique_ptr<Appliance>> Appliance::start(const ApplianceOp
     auto daemon = DaemonProcess::start(app->daemon_options());
     if (!daemon) return Status(daemon.status().code(), "emaskd: " + daemon.status().message());
     app->daemon.emplace(std::move(*daemon));
-    auto client = DeviceClient::connect(app->sim.endpoint("hid"), options.connect_timeout);
+    auto client = DeviceClient::connect("hidsock:" + app->sim.endpoint("hid"), options.connect_timeout);
     if (!client) return Status(client.status().code(), client.status().message() + "\n" + app->diagnostics());
     app->client.emplace(std::move(*client));
     if (options.idle_timeout.count() > 0) {
@@ -68,7 +68,7 @@ Status Appliance::restart_daemon(std::chrono::milliseconds idle_timeout) {
     if (!started) return Status(started.status().code(), "emaskd: " + started.status().message());
     daemon.emplace(std::move(*started));
     if (!client) {
-        auto c = DeviceClient::connect(sim.endpoint("hid"), options_.connect_timeout);
+        auto c = DeviceClient::connect("hidsock:" + sim.endpoint("hid"), options_.connect_timeout);
         if (!c) return Status(c.status().code(), c.status().message() + "\n" + diagnostics());
         client.emplace(std::move(*c));
     }

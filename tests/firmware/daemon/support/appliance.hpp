@@ -4,7 +4,7 @@
 // host end of its HID link (DeviceClient).
 //
 //   auto app = Appliance::start({}).value();   // Idle, client connected
-//   app->client->command(ph::GetInfo{}, 1s);
+//   app->client->command(ph::GetInfo{}, within(1s));
 #pragma once
 
 #include <chrono>

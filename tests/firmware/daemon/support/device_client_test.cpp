@@ -136,11 +136,11 @@ TEST(DeviceClientHil, TalksToAScriptedDeviceThroughTheVirtualLink) {
     auto sim = sim::testing::SimProcess::start(std::vector<std::string>{});
     ASSERT_TRUE(sim) << sim.status().message();
     ScriptedDevice device(sim->endpoint("hid"));
-    auto client = DeviceClient::connect(sim->endpoint("hid"), 5000ms);
+    auto client = DeviceClient::connect("hidsock:" + sim->endpoint("hid"), 5000ms);
     ASSERT_TRUE(client) << client.status().message();
     EXPECT_EQ(client->endpoint().report_size(), ph::ReportSize::kFullSpeed);
 
-    auto info = client->command(ph::GetInfo{}, 2000ms);
+    auto info = client->command(ph::GetInfo{}, within(2000ms));
     ASSERT_TRUE(info) << info.status().message();
     EXPECT_EQ(info->result, ph::ResultCode::kOk);
     auto decoded = ph::decode_info_reply(info->payload_bytes());
@@ -161,7 +161,7 @@ TEST(DeviceClientHil, TalksToAScriptedDeviceThroughTheVirtualLink) {
     EXPECT_GE(client->status_history().size(), 5U);
     EXPECT_LE(client->status_history().size(), 200U);
 
-    auto sessions = client->list_sessions(3000ms);
+    auto sessions = client->list_sessions(within(3000ms));
     ASSERT_TRUE(sessions) << sessions.status().message();
     ASSERT_EQ(sessions->size(), 5U);
     EXPECT_EQ((*sessions)[0].session_id, 100U);
@@ -184,7 +184,7 @@ TEST(DeviceClientHil, ConnectGivesUpWhenNoDeviceComes) {
     auto sim = sim::testing::SimProcess::start(std::vector<std::string>{});
     ASSERT_TRUE(sim) << sim.status().message();
     const auto t0 = std::chrono::steady_clock::now();
-    auto client = DeviceClient::connect(sim->endpoint("hid"), 300ms);
+    auto client = DeviceClient::connect("hidsock:" + sim->endpoint("hid"), 300ms);
     const auto took = std::chrono::steady_clock::now() - t0;
     ASSERT_FALSE(client);
     EXPECT_EQ(client.status().code(), drivers::StatusCode::kNotFound);
