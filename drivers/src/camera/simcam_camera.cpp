@@ -13,6 +13,7 @@
 #include <string>
 #include <utility>
 
+#include "camera/config_diff.hpp"
 #include "camera/frame_timing.hpp"
 #include "camera/mapped_region.hpp"
 #include "camera/plane_layout.hpp"
@@ -58,6 +59,14 @@ public:
     ~SimcamCamera() override = default;
 
     const ps::CameraInfo& info() const { return info_; }
+    // The sensor window of a width x height image: the sim's crops are
+    // centred (docs/sim/camera.md), and its steps keep the offsets whole.
+    RectPx centred_crop(std::uint32_t width_px, std::uint32_t height_px) const {
+        return RectPx{
+            static_cast<std::int32_t>((info_.max_width_px - std::min(width_px, info_.max_width_px)) / 2),
+            static_cast<std::int32_t>((info_.max_height_px - std::min(height_px, info_.max_height_px)) / 2),
+            width_px, height_px};
+    }
 
 protected:
     Status do_validate(CameraConfig& config, std::vector<std::string>& notes) override;
@@ -261,9 +270,16 @@ Status SimcamCamera::do_validate(CameraConfig& config, std::vector<std::string>&
     if (config.roi && (config.roi->width_px == 0 || config.roi->height_px == 0))
         return fail(StatusCode::kInvalidArgument, "roi has zero area");
     if (config.roi) {
-        notes.push_back(
-            "roi: the simulated sensor has no crop control (a smaller width/height is a centred crop)");
-        config.roi.reset();
+        // The simulated sensor reads a crop out unscaled, so the image is the
+        // ROI's size (the real IMX296's crop window does the same).
+        const RectPx& roi = *config.roi;
+        if ((config.width_px != 0 || config.height_px != 0) &&
+            (config.width_px != roi.width_px || config.height_px != roi.height_px))
+            notes.push_back("size " + std::to_string(config.width_px) + "x" +
+                            std::to_string(config.height_px) + " -> " + std::to_string(roi.width_px) + "x" +
+                            std::to_string(roi.height_px) + ": the simulated sensor does not scale a crop");
+        config.width_px = roi.width_px;
+        config.height_px = roi.height_px;
     }
     ps::CameraConfigBody body;
     (void)fill_request(config, body, &notes);
@@ -282,6 +298,15 @@ Status SimcamCamera::do_validate(CameraConfig& config, std::vector<std::string>&
     if (c.has_exposure) config.exposure_us = c.exposure_us;
     if (c.has_gain) config.analogue_gain = milli_to_gain(c.gain_milli);
     config.buffer_count = c.buffer_count;
+    if (config.roi) {
+        // The sim crops about the sensor's centre only (docs/sim/camera.md):
+        // a ROI elsewhere moves there, as a driver moves a crop it cannot do.
+        const RectPx centred = centred_crop(c.width_px, c.height_px);
+        if (centred != *config.roi)
+            notes.push_back("roi " + to_string(*config.roi) + " -> " + to_string(centred) +
+                            ": the simulated sensor crops about its centre");
+        config.roi = centred;
+    }
     std::size_t from = 0;
     while (from < reply->notes.size()) {
         const std::size_t nl = std::min(reply->notes.find('\n', from), reply->notes.size());
@@ -346,6 +371,7 @@ Status SimcamCamera::do_configure(const CameraConfig& config, CameraConfig& appl
     if (c.has_exposure) applied.exposure_us = c.exposure_us;
     if (c.has_gain) applied.analogue_gain = milli_to_gain(c.gain_milli);
     applied.buffer_count = c.buffer_count;
+    if (config.roi) applied.roi = centred_crop(c.width_px, c.height_px);
     return Status::ok();
 }
 

@@ -325,6 +325,18 @@ drivers::Expected<BoardConfig> load_board_config(const std::string& path) {
     return parse_board_config(text.str(), path);
 }
 
+namespace {
+
+// A mode's ROI is read out unscaled: the image is the crop (a tracker wants
+// the sensor's own pixels, and a smaller image is what buys the frame rate).
+void apply_roi_size(drivers::CameraConfig& c) {
+    if (!c.roi) return;
+    c.width_px = c.roi->width_px;
+    c.height_px = c.roi->height_px;
+}
+
+}  // namespace
+
 drivers::CameraConfig tracking_camera_config(const BoardConfig& config) {
     const CameraSensorConfig& s = config.camera.tracking_camera;
     const CameraModeConfig& m = config.camera.tracking;
@@ -338,6 +350,7 @@ drivers::CameraConfig tracking_camera_config(const BoardConfig& config) {
     c.exposure_us = m.exposure_us;
     if (m.analogue_gain) c.analogue_gain = static_cast<float>(*m.analogue_gain);
     c.roi = m.roi;
+    apply_roi_size(c);
     return c;
 }
 
@@ -354,6 +367,7 @@ drivers::CameraConfig scan_camera_config(const BoardConfig& config) {
     c.exposure_us = m.exposure_us;
     if (m.analogue_gain) c.analogue_gain = static_cast<float>(*m.analogue_gain);
     c.roi = m.roi;
+    apply_roi_size(c);
     return c;
 }
 

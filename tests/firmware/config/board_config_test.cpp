@@ -204,6 +204,24 @@ TEST(BoardConfigShipped, Rpi4UvcLoads) {
     EXPECT_EQ(c->camera.tracking.frame_duration_us, 33'333U);
 }
 
+TEST(BoardConfigShipped, SimFastLoads) {
+    auto c = load_board_config(kSource + "/boards/sim-fast/board.toml");
+    ASSERT_TRUE(c) << c.status().message();
+    EXPECT_EQ(c->name, "sim-fast");
+    EXPECT_EQ(c->camera.tracking.frame_duration_us, 8'333U);  // 120 Hz
+    // The tracking image is the 768 x 512 crop at the sensor's centre (512
+    // rows read out in 7578 us: the sim's camera test checks the rate).
+    const drivers::CameraConfig t = tracking_camera_config(*c);
+    EXPECT_EQ(t.roi, (drivers::RectPx{344, 288, 768, 512}));
+    EXPECT_EQ(t.width_px, 768U);
+    EXPECT_EQ(t.height_px, 512U);
+    // The photo keeps the whole sensor.
+    const drivers::CameraConfig s = scan_camera_config(*c);
+    EXPECT_FALSE(s.roi.has_value());
+    EXPECT_EQ(s.width_px, 1456U);
+    EXPECT_EQ(s.height_px, 1088U);
+}
+
 // ---- driver configs ----------------------------------------------------------
 
 TEST(BoardConfigDrivers, GpioConfigProduced) {
@@ -282,8 +300,8 @@ TEST(BoardConfigDrivers, CameraConfigs) {
                                  "y_px = 4, width_px = 320, height_px = 240 }"));
     ASSERT_TRUE(l.result) << error_of(l);
     const drivers::CameraConfig t = tracking_camera_config(*l.result);
-    EXPECT_EQ(t.width_px, 640U);
-    EXPECT_EQ(t.height_px, 480U);
+    EXPECT_EQ(t.width_px, 320U);  // a ROI is read out unscaled: the image is the crop
+    EXPECT_EQ(t.height_px, 240U);
     EXPECT_EQ(t.format, drivers::PixelFormat::kYuyv);
     EXPECT_EQ(t.frame_duration_us, 20'000U);
     EXPECT_EQ(t.exposure_us, std::optional<std::uint32_t>(2000));
@@ -291,6 +309,7 @@ TEST(BoardConfigDrivers, CameraConfigs) {
     EXPECT_FLOAT_EQ(*t.analogue_gain, 2.5F);
     EXPECT_EQ(t.roi, (drivers::RectPx{8, 4, 320, 240}));
     const drivers::CameraConfig s = scan_camera_config(*l.result);
+    EXPECT_EQ(s.width_px, 640U);  // no ROI: the sensor size
     EXPECT_EQ(s.frame_duration_us, 40'000U);
     EXPECT_EQ(s.exposure_us, std::optional<std::uint32_t>(30000));
     EXPECT_FALSE(s.roi.has_value());
@@ -596,7 +615,7 @@ TEST(BoardConfigDescribe, NamesDevicesAndLimits) {
 }
 
 TEST(BoardConfigJson, RoundTripsEveryBoard) {
-    for (const char* board : {"sim", "rpi5-gs", "rpi4-uvc"}) {
+    for (const char* board : {"sim", "sim-fast", "rpi5-gs", "rpi4-uvc"}) {
         SCOPED_TRACE(board);
         auto c = load_board_config(kSource + "/boards/" + board + "/board.toml");
         ASSERT_TRUE(c) << c.status().message();

@@ -22,6 +22,7 @@ void copy_record(TruthRecord& to, const TruthRecord& from, const std::vector<Dot
     to.reported_start_us = from.reported_start_us;
     to.reported_mid_exposure_us = from.reported_mid_exposure_us;
     to.ready_us = from.ready_us;
+    to.sent_us = from.sent_us;
     to.exposure_us = from.exposure_us;
     to.gain_milli = from.gain_milli;
     to.angle_rad = from.angle_rad;
@@ -160,6 +161,7 @@ void TruthWriter::write_line(const TruthRecord& r) {
            static_cast<unsigned long long>(r.reported_start_us),
            static_cast<unsigned long long>(r.reported_mid_exposure_us),
            static_cast<unsigned long long>(r.ready_us));
+    append(line_, "\"sent_us\":%llu,", static_cast<unsigned long long>(r.sent_us));
     append(line_, "\"exposure_us\":%u,\"gain\":%.3f,", r.exposure_us, r.gain_milli / 1000.0);
     append(line_, "\"angle_rad\":%.17g,\"angle_deg\":%.15g,", r.angle_rad,
            r.angle_rad * 180.0 / std::numbers::pi);

@@ -35,6 +35,7 @@ struct TruthRecord {
     drivers::MonotonicUs reported_start_us = 0;
     drivers::MonotonicUs reported_mid_exposure_us = 0;
     drivers::MonotonicUs ready_us = 0;
+    drivers::MonotonicUs sent_us = 0;  // when the FrameReady went out; 0 when not delivered
     std::uint32_t exposure_us = 0;
     std::uint32_t gain_milli = 0;
     double angle_rad = 0;

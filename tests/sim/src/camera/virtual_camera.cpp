@@ -140,7 +140,9 @@ private:
     drivers::MonotonicUs start_of(std::uint64_t k) const { return t0_us_ + k * config_.frame_duration_us; }
     void apply_pending_exposure(drivers::MonotonicUs start_us);
     drivers::MonotonicUs next_ready_us();
+    drivers::MonotonicUs next_render_us();
     void produce_frame(drivers::MonotonicUs now_us);
+    void send_held_frame();
 
     World& world_;
     VirtualCameraOptions options_;
@@ -177,6 +179,16 @@ private:
     std::uint64_t noise_seed_;
     FrameTruth frame_truth_;
     TruthRecord record_;
+    // A frame rendered during its readout waits here for its ready time, so
+    // that FrameReady goes out at the end of readout, as a sensor's would,
+    // and not a render time later. At most one: the next exposure ends after
+    // this readout (frame duration >= readout + 500 us).
+    struct HeldFrame {
+        ps::CameraRecord record{};
+        std::size_t size = 0;
+        drivers::MonotonicUs ready_us = 0;
+    };
+    std::optional<HeldFrame> held_;
 
     std::atomic<std::uint64_t> frames_made_{0}, frames_sent_{0}, dropped_fault_{0}, dropped_no_buffer_{0},
         dropped_late_{0}, stalled_{0}, clients_{0}, protocol_errors_{0};
@@ -195,8 +207,10 @@ void VirtualCamera::Impl::run() {
         drivers::MonotonicUs now = drivers::monotonic_now_us();
         int timeout_us = 200'000;
         bool frame_due = false;
-        if (streaming_) {
-            const drivers::MonotonicUs ready = next_ready_us();
+        if (streaming_ || held_) {
+            // The next thing due: the held frame's ready time, or the end of
+            // the next exposure (its pixels can be rendered from then on).
+            const drivers::MonotonicUs ready = held_ ? held_->ready_us : next_render_us();
             if (ready <= now) {
                 // Due now: still look at the client first (without waiting),
                 // so the buffers it released while this thread rendered are
@@ -214,7 +228,11 @@ void VirtualCamera::Impl::run() {
         timespec ts{timeout_us / 1'000'000, static_cast<long>(timeout_us % 1'000'000) * 1000L};
         const int rc = ::ppoll(fds.data(), n, &ts, nullptr);
         if (rc <= 0) {  // nothing from the client: timeout (a frame is due) or EINTR
-            if (frame_due) produce_frame(drivers::monotonic_now_us());
+            if (frame_due && held_) {
+                send_held_frame();
+            } else if (frame_due && streaming_) {
+                produce_frame(drivers::monotonic_now_us());
+            }
             continue;
         }
         if (fds[0].revents != 0) continue;  // stop_ is set
@@ -239,7 +257,11 @@ void VirtualCamera::Impl::run() {
             }
         }
         if (fds[1].revents != 0) accept_client();
-        if (frame_due && streaming_) produce_frame(drivers::monotonic_now_us());
+        if (frame_due && held_) {
+            send_held_frame();
+        } else if (frame_due && streaming_) {
+            produce_frame(drivers::monotonic_now_us());
+        }
     }
     drop_client();
 }
@@ -273,6 +295,10 @@ void VirtualCamera::Impl::drop_client() {
     client_.reset();
     streaming_ = false;
     configured_ = false;
+    if (held_) {  // rendered for a client that is gone: its truth still says what the sensor did
+        held_.reset();
+        if (truth_) (void)truth_->push(record_, frame_truth_.dots);
+    }
     pending_.reset();
     free_buffers();
     renderer_.reset();
@@ -377,6 +403,10 @@ void VirtualCamera::Impl::handle_record(std::span<const std::uint8_t> rec) {
         case ps::CameraMsg::kStop: {
             if (auto d = ps::decode_camera_simple(rec); !d) return refuse(d.error());
             streaming_ = false;  // buffers the client holds stay with it until released
+            // A frame in readout goes out before the Ack (no FrameReady
+            // follows it); the client hands such queued frames back.
+            if (held_) send_held_frame();
+            if (!client_) return;
             const std::size_t n = ps::encode_camera_ack({ps::CameraMsg::kStop}, out);
             return send(std::span<const std::uint8_t>(out.data(), n));
         }
@@ -501,6 +531,17 @@ drivers::MonotonicUs VirtualCamera::Impl::next_ready_us() {
     return start + exposure + readout_us_;
 }
 
+drivers::MonotonicUs VirtualCamera::Impl::next_render_us() { return next_ready_us() - readout_us_; }
+
+void VirtualCamera::Impl::send_held_frame() {
+    const HeldFrame held = *held_;
+    held_.reset();
+    record_.sent_us = drivers::monotonic_now_us();
+    send(std::span<const std::uint8_t>(held.record.data(), held.size));
+    ++frames_sent_;
+    if (truth_) (void)truth_->push(record_, frame_truth_.dots);
+}
+
 void VirtualCamera::Impl::produce_frame(drivers::MonotonicUs now_us) {
     const std::uint64_t k = slot_++;
     const drivers::MonotonicUs start = start_of(k);
@@ -586,16 +627,20 @@ void VirtualCamera::Impl::produce_frame(drivers::MonotonicUs now_us) {
         fr.gain_milli = gain_milli_;
         fr.dropped_before = undelivered_;
         fr.bytes_used = buffer_bytes_;
-        ps::CameraRecord out{};
-        const std::size_t n = ps::encode_camera_frame_ready(fr, out);
+        HeldFrame held;
+        held.size = ps::encode_camera_frame_ready(fr, held.record);
+        held.ready_us = ready;
         buffers_[free_index].with_client = true;
         record_.fate = FrameFate::kDelivered;
         record_.buffer = static_cast<std::int32_t>(free_index);
-        send(std::span<const std::uint8_t>(out.data(), n));
-        ++frames_sent_;
         undelivered_ = 0;
+        held_ = held;
+        // Rendered within the readout: wait for its end. Later (a loaded
+        // host): out at once, and sent_us in the truth shows by how much.
+        if (drivers::monotonic_now_us() >= ready) send_held_frame();
+        return;
     }
-    if (record_.fate != FrameFate::kDelivered) ++undelivered_;
+    ++undelivered_;
     if (truth_) (void)truth_->push(record_, frame_truth_.dots);
 }
 

@@ -26,6 +26,8 @@ struct TruthLine {
     std::uint64_t mid_exposure_us = 0;
     std::uint64_t reported_mid_exposure_us = 0;
     std::uint64_t start_us = 0;
+    std::uint64_t ready_us = 0;
+    std::uint64_t sent_us = 0;
     std::uint32_t exposure_us = 0;
     double gain = 0;
     double angle_rad = 0;
@@ -58,6 +60,8 @@ inline std::map<std::uint64_t, TruthLine> read_truth(const std::string& path) {
         t.mid_exposure_us = std::stoull(json_raw(line, "mid_exposure_us"));
         t.reported_mid_exposure_us = std::stoull(json_raw(line, "reported_mid_exposure_us"));
         t.start_us = std::stoull(json_raw(line, "start_us"));
+        t.ready_us = std::stoull(json_raw(line, "ready_us"));
+        t.sent_us = std::stoull(json_raw(line, "sent_us"));
         t.exposure_us = static_cast<std::uint32_t>(std::stoul(json_raw(line, "exposure_us")));
         t.gain = std::stod(json_raw(line, "gain"));
         t.angle_rad = std::stod(json_raw(line, "angle_rad"));

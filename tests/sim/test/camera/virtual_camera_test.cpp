@@ -2,6 +2,7 @@
 // test renderer: timing, truth file, pixels, controls and faults.
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <thread>
 
 #include "camera_fixture.hpp"
@@ -24,11 +25,13 @@ TEST_F(VirtualCameraTest, FramesComeAtTheConfiguredRateAndMatchTheTruthFile) {
 
     constexpr int kFrames = 30;
     std::vector<drivers::FrameMeta> metas;
+    std::map<std::uint64_t, drivers::MonotonicUs> received_us;
     const auto wall0 = std::chrono::steady_clock::now();
     for (int i = 0; i < kFrames; ++i) {
         drivers::Frame frame = next();
         ASSERT_TRUE(frame);
         const drivers::FrameMeta& m = frame.meta();
+        received_us[m.sequence] = drivers::monotonic_now_us();
         const auto luma = frame.view().luma8();
         ASSERT_TRUE(luma);
         const DecodedPixels px = decode_pixels(luma->data);
@@ -65,6 +68,12 @@ TEST_F(VirtualCameraTest, FramesComeAtTheConfiguredRateAndMatchTheTruthFile) {
         EXPECT_EQ(t.fate, "delivered");
         EXPECT_EQ(t.mid_exposure_us, m.mid_exposure_us);
         EXPECT_EQ(t.reported_mid_exposure_us, m.mid_exposure_us);
+        // Delivered at the end of the readout (240 rows: 3552 us), not before
+        // and not a render time later: rendered during the readout.
+        EXPECT_EQ(t.ready_us, t.start_us + 4000U + 3552U);
+        EXPECT_GE(t.sent_us, t.ready_us);
+        EXPECT_GE(received_us.at(m.sequence), t.ready_us);
+        EXPECT_LE(t.sent_us, t.ready_us + 100'000U);  // a loaded machine may be late, not by frames
         EXPECT_EQ(t.exposure_us, 4000U);
         EXPECT_DOUBLE_EQ(t.gain, 2.0);
         EXPECT_DOUBLE_EQ(t.angle_rad, world_.turntable.angle_at_rad(t.mid_exposure_us));
@@ -100,8 +109,7 @@ TEST_F(VirtualCameraTest, ValidateAdjustsLikeARealSensor) {
     c.frame_duration_us = 1000;              // -> readout of 1088 rows + blanking
     c.exposure_us = 900'000;                 // -> at most the frame duration
     c.analogue_gain = 40.0F;                 // -> 16
-    c.roi = drivers::RectPx{0, 0, 100, 100};
-    c.buffer_count = 99;  // -> 16
+    c.buffer_count = 99;                     // -> 16
     auto v = camera_->validate(c);
     ASSERT_TRUE(v) << v.status().message();
     EXPECT_EQ(v->status, drivers::ConfigStatus::kAdjusted);
@@ -112,14 +120,12 @@ TEST_F(VirtualCameraTest, ValidateAdjustsLikeARealSensor) {
     EXPECT_EQ(c.frame_duration_us, min_fd);
     EXPECT_EQ(c.exposure_us, min_fd);
     EXPECT_FLOAT_EQ(*c.analogue_gain, 16.0F);
-    EXPECT_FALSE(c.roi);
     EXPECT_EQ(c.buffer_count, 16U);
     std::string notes;
     for (const std::string& n : v->notes) notes += n + "\n";
     EXPECT_NE(notes.find("steps of 8"), std::string::npos) << notes;
     EXPECT_NE(notes.find("at most one frame duration"), std::string::npos) << notes;
     EXPECT_NE(notes.find("no yuyv"), std::string::npos) << notes;
-    EXPECT_NE(notes.find("roi"), std::string::npos) << notes;
 
     // Idempotent, and configure() takes only what validates unchanged.
     auto again = camera_->validate(c);
@@ -130,6 +136,72 @@ TEST_F(VirtualCameraTest, ValidateAdjustsLikeARealSensor) {
     EXPECT_EQ(camera_->configure(raw).code(), StatusCode::kInvalidArgument);
     EXPECT_EQ(camera_->state(), drivers::CameraState::kOpen);
     EXPECT_EQ(camera_->start().code(), StatusCode::kBadState);
+}
+
+// boards/sim-fast's tracking crop: a ROI is read out unscaled, about the
+// sensor's centre, and its fewer rows allow a 120 Hz frame.
+TEST_F(VirtualCameraTest, RoiIsACentredCropReadOutUnscaledAtItsOwnRate) {
+    ASSERT_NO_FATAL_FAILURE(start_sim());
+    ASSERT_NO_FATAL_FAILURE(open());
+    drivers::CameraConfig c = small_config();
+    c.width_px = 1456;  // the sensor size, as [camera] gives it
+    c.height_px = 1088;
+    c.roi = drivers::RectPx{344, 288, 768, 512};
+    c.frame_duration_us = 8333;  // 120 Hz: >= 512 rows x 14.8 us + 500 us = 8078 us
+    c.exposure_us = 2000;
+    auto v = camera_->validate(c);
+    ASSERT_TRUE(v) << v.status().message();
+    EXPECT_EQ(v->status, drivers::ConfigStatus::kAdjusted);
+    EXPECT_EQ(c.width_px, 768U);
+    EXPECT_EQ(c.height_px, 512U);
+    EXPECT_EQ(c.roi, (drivers::RectPx{344, 288, 768, 512}));
+    EXPECT_EQ(c.frame_duration_us, 8333U);
+    std::string notes;
+    for (const std::string& n : v->notes) notes += n + "\n";
+    EXPECT_NE(notes.find("does not scale a crop"), std::string::npos) << notes;
+    auto again = camera_->validate(c);
+    ASSERT_TRUE(again);
+    EXPECT_EQ(again->status, drivers::ConfigStatus::kValid);
+
+    // Elsewhere on the sensor: moved to the centre, with a note; the size
+    // follows the sensor's steps (width in 8s).
+    drivers::CameraConfig off = c;
+    off.roi = drivers::RectPx{0, 0, 770, 512};
+    off.width_px = 770;
+    auto moved = camera_->validate(off);
+    ASSERT_TRUE(moved);
+    EXPECT_EQ(off.roi, (drivers::RectPx{344, 288, 768, 512}));
+    std::string moved_notes;
+    for (const std::string& n : moved->notes) moved_notes += n + "\n";
+    EXPECT_NE(moved_notes.find("crops about its centre"), std::string::npos) << moved_notes;
+
+    // 1088 rows cannot: the frame grows to the full readout.
+    drivers::CameraConfig full = small_config();
+    full.width_px = 1456;
+    full.height_px = 1088;
+    full.frame_duration_us = 8333;
+    ASSERT_TRUE(camera_->validate(full));
+    EXPECT_EQ(full.frame_duration_us, (1088U * 14800U + 999U) / 1000U + 500U);
+
+    ASSERT_TRUE(camera_->configure(c).is_ok());
+    EXPECT_EQ(camera_->active_config().roi, c.roi);
+    EXPECT_EQ(camera_->stream_format().width_px, 768U);
+    EXPECT_EQ(camera_->stream_format().height_px, 512U);
+    ASSERT_TRUE(camera_->start().is_ok());
+    drivers::MonotonicUs last = 0;
+    for (int i = 0; i < 12; ++i) {
+        drivers::Frame frame = next();
+        ASSERT_TRUE(frame);
+        EXPECT_EQ(frame.view().width_px, 768U);
+        EXPECT_EQ(frame.view().height_px, 512U);
+        EXPECT_TRUE(pattern_matches(frame.view().planes[0].data, frame.view().planes[0].stride_bytes, 768,
+                                    512, frame.meta().mid_exposure_us));
+        if (i > 0) {
+            EXPECT_EQ(frame.meta().mid_exposure_us - last, 8333U);
+        }
+        last = frame.meta().mid_exposure_us;
+    }
+    ASSERT_TRUE(camera_->stop().is_ok());
 }
 
 TEST_F(VirtualCameraTest, Rgb888FramesHaveAnAlignedStride) {

@@ -38,8 +38,9 @@ TEST(Subject, CommittedIctHeadLoads) {
     EXPECT_GT(s->neutral_mm.size(), 10000U);
     EXPECT_LT(s->neutral_mm.size(), 65536U);
     EXPECT_EQ(s->shapes.size(), 16U);
-    EXPECT_GE(s->dots.size(), 30U);
-    EXPECT_LE(s->dots.size(), 60U);
+    // 39 landmark, forehead and cheek dots plus 35 for 120 Hz x 64 spots
+    // (scripts/make-sim-subject): ids 0..38 keep their vertices.
+    EXPECT_EQ(s->dots.size(), 74U);
     EXPECT_EQ(s->texture_width, 256U);
     EXPECT_EQ(s->texture_height, 256U);
     EXPECT_EQ(s->performance.channels.size(), 16U);
