@@ -18,6 +18,8 @@ int main(int argc, char** argv) {
     emask::host::add_model_texture_commands(app);
     emask::host::add_warp_command(app);
     emask::host::add_render_command(app);
+    emask::host::add_device_commands(app);
+    emask::host::add_view_command(app);
 
     try {
         app.parse(argc, argv);

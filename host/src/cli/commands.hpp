@@ -30,4 +30,11 @@ void add_warp_command(CLI::App& app);
 // `emask render ...`, `emask plot ...` (cli/render_command.cpp)
 void add_render_command(CLI::App& app);
 
+// `emask devices|status|scan|sessions|stop`: the appliance over USB-HID
+// (cli/device_*.cpp)
+void add_device_commands(CLI::App& app);
+
+// `emask view`: the live viewer window (cli/view_command.cpp)
+void add_view_command(CLI::App& app);
+
 }  // namespace emask::host
