@@ -1,5 +1,7 @@
 // `emask track`: run the spot tracker offline over a frame sequence or a
-// video and write every spot's position in every frame as CSV.
+// video and write every spot's position in every frame as CSV; with --live,
+// track on the appliance and warp the head as frames arrive
+// (cli/live_track_command.cpp, docs/host-live.md).
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -11,6 +13,7 @@
 #include <vector>
 
 #include "cli/commands.hpp"
+#include "cli/live_track_command.hpp"
 #include "emask/tracker/tracker.hpp"
 #include "io/frames.hpp"
 #include "io/overlay.hpp"
@@ -27,6 +30,7 @@ struct TrackOptions {
     int window_px = 0;
     std::string out;
     std::string overlay;
+    cli::LiveTrackOptions live;
 };
 
 int fail(const std::string& message) {
@@ -57,6 +61,8 @@ void write_rows(std::FILE* out, int frame, std::span<const tracker::Spot> spots)
 int run_track(const TrackOptions& o) {
     // Our errors are one line each; OpenCV's own warnings would add more.
     cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
+    if (!o.live.model.empty() || !o.live.map.empty() || !o.live.device.device.empty())
+        return fail("--model, --map and --device are for --live (the offline mode reads --frames)");
     if (o.frames.empty()) return fail("--frames is required (a quoted glob such as 'dir/*.png', or a video)");
     if (o.out.empty()) return fail("--out is required (the CSV to write)");
     const bool use_init = !o.init.empty();
@@ -157,10 +163,12 @@ void add_track_command(CLI::App& app) {
     cmd->add_option("--window", opts->window_px, "Centroid window half-size in px (default: adaptive)");
     cmd->add_option("--out", opts->out, "Output CSV: frame,id,x,y,state,intensity");
     cmd->add_option("--overlay", opts->overlay, "Directory for frames with tracking crosses drawn");
+    cli::add_live_track_options(*cmd, opts->live);
     cmd->callback([opts] {
         int rc = 1;
         try {
-            rc = run_track(*opts);
+            rc = opts->live.live ? cli::run_live_track(opts->live, opts->auto_count, opts->out, opts->init)
+                                 : run_track(*opts);
         } catch (const std::exception& e) {
             rc = fail(e.what());
         }

@@ -53,7 +53,7 @@ struct FeedStats {
 };
 
 struct FeedSnapshot {
-    std::uint64_t version = 0;   // grows by one per new snapshot
+    std::uint64_t version = 0;  // grows by one per new snapshot
     std::uint32_t frame_seq = 0;
     std::int64_t mid_exposure_us = 0;  // device CLOCK_MONOTONIC
     std::int64_t warped_us = 0;        // host CLOCK_MONOTONIC when the warp was done

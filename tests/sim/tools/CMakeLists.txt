@@ -42,3 +42,12 @@ target_compile_definitions(emask_sim_tools_test PRIVATE
   EMASK_SIM_DATA_DIR="${EMASK_SIM_DATA_DIR}"
   EMASK_SIM_HEAD="$<TARGET_FILE:emask-sim-head>")
 add_dependencies(emask_sim_tools_test emask-sim-head)
+
+# Issue 8's tools, one fragment per owner: the live warp's map for the sim
+# camera (live_tools.cmake) and the demo's scoring and re-rendering
+# (demo_tools.cmake).
+foreach(fragment live_tools demo_tools throughput_tools)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${fragment}.cmake)
+    include(${CMAKE_CURRENT_SOURCE_DIR}/${fragment}.cmake)
+  endif()
+endforeach()
