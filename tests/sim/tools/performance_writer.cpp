@@ -6,6 +6,7 @@
 #include <fstream>
 #include <memory>
 #include <sstream>
+#include <stdexcept>
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -78,9 +79,11 @@ CameraModel appliance_camera() {
 }
 
 drivers::Expected<PerformanceSummary> write_performance(const PerformanceOptions& options) {
-    if (options.frames < 1 || options.frames > 1000000) {
+    const bool timed = !options.times.empty();
+    const int frame_count = timed ? static_cast<int>(options.times.size()) : options.frames;
+    if (frame_count < 1 || frame_count > 1000000) {
         return Status{StatusCode::kInvalidArgument,
-                      "frames " + std::to_string(options.frames) + " out of range 1..1000000"};
+                      "frames " + std::to_string(frame_count) + " out of range 1..1000000"};
     }
     if (!(options.fps > 0) || !std::isfinite(options.fps) || !std::isfinite(options.start_s)) {
         return Status{StatusCode::kInvalidArgument, "fps must be positive and start_s finite"};
@@ -119,11 +122,16 @@ drivers::Expected<PerformanceSummary> write_performance(const PerformanceOptions
     PerformanceSummary summary;
     const std::string performance =
         options.subject.performance.empty() ? render::kDefaultPerformance : options.subject.performance;
-    for (int f = 0; f < options.frames; ++f) {
+    for (int f = 0; f < frame_count; ++f) {
         RenderInput in;
         in.scene = SceneKind::kTracking;
         in.format = RenderFormat::kMono8;
         in.performance_time_s = options.start_s + f / options.fps;
+        if (timed) {
+            in.performance_time_s = options.times[static_cast<std::size_t>(f)].performance_time_s;
+            in.turntable_angle_rad = options.times[static_cast<std::size_t>(f)].turntable_angle_rad;
+        }
+        in.analogue_gain = options.analogue_gain;
         in.mid_exposure_us = static_cast<drivers::MonotonicUs>(std::llround(in.performance_time_s * 1e6));
         in.exposure_us = options.exposure_us;
         in.coax_light = 1.0;
@@ -168,8 +176,82 @@ drivers::Expected<PerformanceSummary> write_performance(const PerformanceOptions
     if (!truth_csv || !init_csv.flush()) {
         return Status{StatusCode::kIo, "cannot write truth.csv / init.csv in " + options.out_dir};
     }
-    summary.frames = options.frames;
+    summary.frames = frame_count;
     return summary;
+}
+
+drivers::Expected<std::vector<FrameTime>> read_frame_times(const std::string& path) {
+    std::ifstream in(path);
+    if (!in) {
+        return Status{StatusCode::kNotFound, "cannot read the times file " + path};
+    }
+    const auto split = [](const std::string& line) {
+        std::vector<std::string> fields;
+        std::stringstream ss(line);
+        for (std::string field; std::getline(ss, field, ',');) {
+            if (!field.empty() && field.back() == '\r') {
+                field.pop_back();
+            }
+            fields.push_back(field);
+        }
+        return fields;
+    };
+    std::string line;
+    if (!std::getline(in, line)) {
+        return Status{StatusCode::kInvalidArgument, path + ": empty, expected a header"};
+    }
+    const std::vector<std::string> header = split(line);
+    int time_col = -1;
+    int angle_col = -1;
+    for (std::size_t i = 0; i < header.size(); ++i) {
+        if (header[i] == "performance_time_s") {
+            time_col = static_cast<int>(i);
+        } else if (header[i] == "angle_rad") {
+            angle_col = static_cast<int>(i);
+        }
+    }
+    if (time_col < 0) {
+        return Status{StatusCode::kInvalidArgument, path + ": the header has no column performance_time_s"};
+    }
+    std::vector<FrameTime> times;
+    for (int line_no = 2; std::getline(in, line); ++line_no) {
+        if (line.empty() || line == "\r") {
+            continue;
+        }
+        const std::vector<std::string> f = split(line);
+        FrameTime t;
+        try {
+            std::size_t used = 0;
+            const auto number = [&](int col) {
+                if (col >= static_cast<int>(f.size())) {
+                    throw std::invalid_argument("missing field");
+                }
+                const std::string& s = f[static_cast<std::size_t>(col)];
+                const double v = std::stod(s, &used);
+                if (used != s.size() || !std::isfinite(v)) {
+                    throw std::invalid_argument("not a number");
+                }
+                return v;
+            };
+            t.performance_time_s = number(time_col);
+            if (angle_col >= 0) {
+                t.turntable_angle_rad = number(angle_col);
+            }
+        } catch (const std::exception&) {
+            return Status{StatusCode::kInvalidArgument,
+                          path + " line " + std::to_string(line_no) +
+                              ": performance_time_s and angle_rad must be finite numbers"};
+        }
+        if (t.performance_time_s < 0) {
+            return Status{StatusCode::kInvalidArgument,
+                          path + " line " + std::to_string(line_no) + ": performance_time_s must be >= 0"};
+        }
+        times.push_back(t);
+    }
+    if (times.empty()) {
+        return Status{StatusCode::kInvalidArgument, path + ": no frames"};
+    }
+    return times;
 }
 
 }  // namespace emask::sim::tools

@@ -16,13 +16,25 @@ namespace emask::sim::tools {
 // 3.4 px/mm at the axis, 1000 mm away, principal point at the centre.
 CameraModel appliance_camera();
 
+// One frame to render at a given moment of the world: where the recorded
+// performance was and how the turntable stood (from emask-sim's truth,
+// frames.jsonl, for a live run's frames: docs/demo.md).
+struct FrameTime {
+    double performance_time_s = 0;
+    double turntable_angle_rad = 0;
+};
+
 struct PerformanceOptions {
     std::string out_dir;
+    // When not empty, frame i is rendered at times[i] (frames, fps and
+    // start_s are then unused).
+    std::vector<FrameTime> times;
     int frames = 60;
     double fps = 30.0;
     double start_s = 0.0;  // performance time of frame 0
     CameraModel camera = appliance_camera();
     std::uint32_t exposure_us = 1000;  // coaxial light fully on over the exposure
+    float analogue_gain = 1.0F;        // multiplier
     bool photo = false;                // also DIR/photo/photo_NNNNN.png, RGB under the photo light
     std::uint32_t photo_exposure_us = 4000;
     SubjectOptions subject;
@@ -44,5 +56,11 @@ struct PerformanceSummary {
 // Errors: the subject's (naming its file), kInvalidArgument for a bad frame
 // count or rate, kIo naming the file that could not be written.
 drivers::Expected<PerformanceSummary> write_performance(const PerformanceOptions& options);
+
+// Reads a times file: a CSV with a header naming performance_time_s and
+// (optionally) angle_rad, one row per frame in order; other columns are
+// ignored (emask-sim-score performer writes one). Errors: kNotFound (no
+// file), kInvalidArgument naming the line or the missing column.
+drivers::Expected<std::vector<FrameTime>> read_frame_times(const std::string& path);
 
 }  // namespace emask::sim::tools

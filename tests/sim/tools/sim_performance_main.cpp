@@ -2,7 +2,7 @@
 // performance, with seeds, truth and the warp map's landmark layout.
 //
 //   emask-sim-performance --out DIR [--frames N --fps 30 --start-s T]
-//                         [--data DIR] [--performance dao] [--photo]
+//                         [--times times.csv] [--data DIR] [--performance dao] [--photo]
 //                         [--width W --height H --px-per-mm K --distance-mm D]
 //
 // See performance_writer.hpp for the files written, docs/host-simtools.md.
@@ -27,6 +27,11 @@ int main(int argc, char** argv) {
     app.add_option("--frames", opt.frames, "Number of frames")->check(CLI::Range(1, 1000000));
     app.add_option("--fps", opt.fps, "Frame rate")->check(CLI::Range(0.1, 10000.0));
     app.add_option("--start-s", opt.start_s, "Performance time of frame 0, s")->check(CLI::Range(0.0, 1e6));
+    std::string times_csv;
+    app.add_option("--times", times_csv,
+                   "CSV of the frames to render (performance_time_s, angle_rad per row), e.g. a live run's "
+                   "from emask-sim-score performer; replaces --frames/--fps/--start-s");
+    app.add_option("--gain", opt.analogue_gain, "Analogue gain (multiplier)")->check(CLI::Range(0.1, 64.0));
     app.add_option("--data", opt.subject.data_dir, "Subject folder (\"\" = the procedural head)");
     app.add_option("--performance", opt.subject.performance, "Recording in the subject folder");
     app.add_flag("--photo", opt.photo, "Also write photo/photo_NNNNN.png: RGB under the photo light");
@@ -39,6 +44,14 @@ int main(int argc, char** argv) {
     app.add_option("--distance-mm", distance_mm, "Camera to axis")->check(CLI::Range(200.0, 100000.0));
     CLI11_PARSE(app, argc, argv);
 
+    if (!times_csv.empty()) {
+        auto times = tools::read_frame_times(times_csv);
+        if (!times) {
+            std::cerr << "emask-sim-performance: --times: " << times.status().message() << "\n";
+            return 2;
+        }
+        opt.times = std::move(*times);
+    }
     opt.camera.width_px = width;
     opt.camera.height_px = height;
     opt.camera.distance_mm = distance_mm;

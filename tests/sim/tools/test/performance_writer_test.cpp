@@ -69,13 +69,16 @@ TEST(PerformanceWriter, WritesFramesSeedsTruthAndLandmarks) {
     const host::SeedCsv seeds = host::read_seed_csv((dir / "init.csv").string());
     ASSERT_TRUE(seeds.ok()) << seeds.error;
     EXPECT_EQ(seeds.seeds.size(), summary->seeds);
-    EXPECT_GE(seeds.seeds.size(), 30U);  // most of the 39 dots face the camera
-    EXPECT_LE(seeds.seeds.size(), 39U);
+    // The committed subject has 74 dots (docs/sim/render.md); this small
+    // camera sees the face but not all of the forehead.
+    constexpr std::size_t kDots = 74;
+    EXPECT_GE(seeds.seeds.size(), 30U);
+    EXPECT_LT(seeds.seeds.size(), kDots);
     const auto truth = lines_of(dir / "truth.csv");
-    ASSERT_EQ(truth.size(), 1 + 3 * 39U);
+    ASSERT_EQ(truth.size(), 1 + 3 * kDots);
     EXPECT_EQ(truth[0], "frame,id,x,y,visible");
     std::size_t visible0 = 0;
-    for (std::size_t i = 1; i <= 39; ++i) {
+    for (std::size_t i = 1; i <= kDots; ++i) {
         visible0 += truth[i].back() == '1' ? 1 : 0;
     }
     EXPECT_EQ(visible0, seeds.seeds.size());
