@@ -211,7 +211,9 @@ TEST(E2eLive, CameraDropsAreCountedAsSkippedFramesAndTracksHoldEveryDeliveredFra
     const auto device_dropped = run.summary.value("device_dropped", -1LL);
     EXPECT_GE(device_dropped, static_cast<long long>(lost_in_range));
     EXPECT_LE(device_dropped, static_cast<long long>(dropped_total));
-    EXPECT_EQ(run.summary.value("frames", -1LL), static_cast<long long>(got.size()));
+    EXPECT_EQ(run.summary.value("frames_recorded", -1LL), static_cast<long long>(got.size()));
+    EXPECT_EQ(run.summary.value("frames", -1LL),
+              static_cast<long long>(got.size()) + run.summary.value("frames_before_spots", -1LL));
 
     // The device recorded every delivered frame, and the host's agree with it.
     Frames device;
@@ -369,7 +371,9 @@ TEST(E2eLive, Kill9OfTheDaemonEndsTheCliWithLinkLostKeepsItsFilesAndLeavesAPulla
     for (const LatencyRow& row : run.latency) before_kill += row.received_us < kill_us ? 1 : 0;
     EXPECT_GE(before_kill, 150U);
     EXPECT_EQ(before_kill, run.latency.size());  // nothing can arrive after the kill
-    EXPECT_EQ(run.summary.value("frames", -1LL), static_cast<long long>(run.latency.size()));
+    EXPECT_EQ(run.summary.value("frames_recorded", -1LL), static_cast<long long>(run.latency.size()));
+    EXPECT_EQ(run.summary.value("frames", -1LL),
+              static_cast<long long>(run.latency.size()) + run.summary.value("frames_before_spots", -1LL));
     EXPECT_EQ(run.summary.value("session_complete", true), false) << run.summary.dump();
 
     // The restarted daemon lists the session incomplete; the CLI pulls it,

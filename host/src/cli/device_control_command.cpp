@@ -1,5 +1,6 @@
 // `emask stop` and `emask clear-fault`: end what the appliance is doing, and
 // clear its latched faults once their causes are gone.
+#include <chrono>
 #include <iostream>
 #include <memory>
 #include <sstream>
@@ -80,7 +81,15 @@ int run_clear_fault(const CLI::App& cmd, const ClearFaultOptions& o) {
     if (o.all && !o.mask.empty()) throw CommandFailure(kExitUsage, "give --mask or --all, not both");
     const std::uint32_t mask = o.mask.empty() ? ph::fault::kAll : parse_fault_mask(o.mask);
     device::DeviceClient client = connect_device(o.device);
-    command_or_throw(client, ph::ClearFault{mask});
+    // A Status first, so that a refusal can name the faults that stay latched.
+    (void)client.status();
+    // With a drive fault latched the daemon answers only once it has tried to
+    // bring the drive back, up to 6 s later (firmware/src/daemon/core/
+    // daemon_commands.cpp, PendingClear): wait longer than that.
+    device::CommandPolicy slow;
+    slow.timeout = std::chrono::milliseconds(8000);
+    slow.retries = 1;
+    command_or_throw(client, ph::ClearFault{mask}, slow);
     auto now = client.status();
     if (!now) throw CommandFailure(exit_code_for(now.status()), "get-status: " + now.status().message());
     if (now->fault_bits == 0)

@@ -61,8 +61,9 @@ int exit_code_for(const drivers::Status& status) {
     }
 }
 
-ph::Reply command_or_throw(device::DeviceClient& client, const ph::CommandArgs& args) {
-    auto reply = client.command(args);
+ph::Reply command_or_throw(device::DeviceClient& client, const ph::CommandArgs& args,
+                           const device::CommandPolicy& policy) {
+    auto reply = client.command(args, policy);
     if (!reply) throw CommandFailure(kExitDevice, reply.status().message());
     const drivers::Status checked = device::check_reply(*reply, client.last_status());
     if (!checked) throw CommandFailure(kExitRefused, checked.message());

@@ -60,7 +60,8 @@ int exit_code_for(const drivers::Status& status);
 // Sends `args` and requires an ok/limited Reply. Throws CommandFailure:
 // kExitDevice when no Reply came (link, timeout), kExitRefused naming the
 // result code (check_reply's message) otherwise.
-protocol::hid::Reply command_or_throw(device::DeviceClient& client, const protocol::hid::CommandArgs& args);
+protocol::hid::Reply command_or_throw(device::DeviceClient& client, const protocol::hid::CommandArgs& args,
+                                      const device::CommandPolicy& policy = {});
 
 // Parses an unsigned integer option in [min, max] (decimal, or hex with 0x).
 // Throws CommandFailure(kExitUsage) naming the flag and the range.

@@ -84,6 +84,7 @@ struct LiveSession::Impl {
     std::size_t receive_count = 0;
     std::int64_t next_stats_us = 0;
     std::uint64_t frames = 0, gaps = 0, skipped = 0;
+    std::uint64_t frames_before_spots = 0;
     std::int64_t first_exposure_us = 0, last_exposure_us = 0;
     std::uint64_t warped_count = 0, glb_pushed = 0;
     int glb_stride = 1;
@@ -184,6 +185,7 @@ void LiveSession::Impl::on_frame(const device::FrameView& v) {
     }
     const std::int64_t warped_us = stage->last_warped_us();
     to_warped.add(static_cast<double>(warped_us - exposure_us));
+    if (!stage->started()) ++frames_before_spots;
     if (!stage->started() || !recording) return;
     if (FrameRecord* rec = recorder->claim()) {
         rec->frame_seq = v.header.frame_seq;
@@ -304,6 +306,8 @@ LiveOutcome LiveSession::Impl::finish(const std::string& end_reason, int end_cod
 
     LiveSummary summary;
     summary.frames = frames;
+    summary.frames_recorded = recorder->counts().frames_recorded;
+    summary.frames_before_spots = frames_before_spots;
     summary.frames_skipped = skipped;
     summary.frame_seq_gaps = gaps;
     summary.frames_incomplete = client->counters().frames_incomplete;

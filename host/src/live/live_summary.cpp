@@ -18,6 +18,8 @@ nlohmann::json latency_json(const LatencySummary& l) {
 std::string format_summary(const LiveSummary& s) {
     nlohmann::json j;
     j["frames"] = s.frames;
+    j["frames_recorded"] = s.frames_recorded;
+    j["frames_before_spots"] = s.frames_before_spots;
     j["frames_skipped"] = s.frames_skipped;
     j["frame_seq_gaps"] = s.frame_seq_gaps;
     j["frames_incomplete"] = s.frames_incomplete;

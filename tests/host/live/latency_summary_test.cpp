@@ -62,10 +62,10 @@ TEST(LiveSummary, HasExactlyTheContractsKeys) {
     std::vector<std::string> keys;
     for (auto it = j.begin(); it != j.end(); ++it) keys.push_back(it.key());
     std::sort(keys.begin(), keys.end());
-    EXPECT_EQ(keys,
-              (std::vector<std::string>{"device", "device_dropped", "duration_s", "frame_seq_gaps", "frames",
-                                        "frames_incomplete", "frames_skipped", "latency", "rate_hz",
-                                        "session_complete", "session_id", "spots_max", "undelivered"}));
+    EXPECT_EQ(keys, (std::vector<std::string>{"device", "device_dropped", "duration_s", "frame_seq_gaps",
+                                              "frames", "frames_before_spots", "frames_incomplete",
+                                              "frames_recorded", "frames_skipped", "latency", "rate_hz",
+                                              "session_complete", "session_id", "spots_max", "undelivered"}));
     for (const char* k : {"exposure_to_received", "exposure_to_warped", "received_to_warped"}) {
         ASSERT_TRUE(j["latency"].contains(k)) << k;
         for (const char* f : {"p50_us", "p99_us", "max_us", "samples"})

@@ -13,7 +13,8 @@ using drivers::StatusCode;
 constexpr FaultInfo kCatalogue[] = {
     {"can.drop", "PCT", "lose each CAN frame with probability PCT % (0..100), for every receiver at once"},
     {"can.delay", "MS", "deliver every CAN frame MS ms late (0..10000), keeping bus order"},
-    {"drive.heartbeat_stop", "", "the drive stops producing heartbeats (it keeps answering SDO and PDO)"},
+    {"drive.heartbeat_stop", "[on|off]",
+     "the drive stops producing heartbeats (it keeps answering SDO and PDO)"},
     {"drive.fault", "CODE",
      "the drive faults with EMCY error CODE (hex 0x1000..0xffff): fault reaction, then Fault"},
     {"drive.stall", "on|off",
@@ -105,8 +106,16 @@ Status apply_fault(World& world, std::string_view name, std::span<const std::str
         return Status::ok();
     }
     if (name == "drive.heartbeat_stop") {
-        if (Status s = none(); !s) return s;
-        f.drive_heartbeat_stop.store(true);
+        // Bare, as before, stops the heartbeat; `off` restores it, so a test
+        // can check that the latched fault clears once its cause is gone.
+        if (args.empty()) {
+            f.drive_heartbeat_stop.store(true);
+            return Status::ok();
+        }
+        if (Status s = one("[on|off]"); !s) return s;
+        auto v = on_off(name, args[0]);
+        if (!v) return v.status();
+        f.drive_heartbeat_stop.store(*v);
         return Status::ok();
     }
     if (name == "drive.fault") {
