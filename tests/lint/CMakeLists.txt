@@ -14,7 +14,7 @@ endif()
 find_program(SHELLCHECK NAMES shellcheck)
 if(SHELLCHECK)
   add_test(NAME shellcheck
-    COMMAND ${SHELLCHECK} scripts/demo scripts/demo-sim-appliance scripts/demo-emaskd scripts/demo-head-model scripts/install-gltf-validator scripts/install-deps scripts/test .ci/run
+    COMMAND ${SHELLCHECK} scripts/demo scripts/demo-sim-appliance scripts/demo-emaskd scripts/demo-head-model scripts/demo-live scripts/measure-live scripts/install-gltf-validator scripts/install-deps scripts/test .ci/run
             boards/common/usb-gadget/emask-gadget
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(shellcheck PROPERTIES LABELS lint)
