@@ -75,15 +75,20 @@ public:
 private:
     enum class ScanPhase : std::uint8_t {
         kNone,
+        kEnabling,   // the drive is powered up again first (disabled after an e-stop's quick stop)
         kHoming,     // the drive homes first
         kLightUp,    // photo light written over Modbus, waiting for the answer
         kCameraUp,   // camera configured for the scan mode
         kRampUp,     // spinning up to scan speed
         kCapturing,  // slits into the assembler
         kRampDown,   // stop commanded, waiting for standstill
+        kParking,    // back to the nearest whole turn: the subject faces the camera again
         kWriting,    // files handed to the storage thread
     };
     enum class TrackPhase : std::uint8_t { kNone, kLightUp, kRunning };
+    double park_target_deg_ = 0;
+    bool scan_home_ = false;  // kEnabling: home once enabled (else straight to the light)  // kParking: the
+                              // whole turn the table returns to
 
     struct PendingLight {  // a set-light waiting for the controller's answer
         std::uint64_t ticket = 0;

@@ -21,10 +21,12 @@ using drivers::MonotonicUs;
 namespace {
 
 constexpr MonotonicUs kSecond = 1'000'000U;
+// How close to the whole turn the table must come back after a scan.
+constexpr double kParkToleranceDeg = 0.5;
 
 const char* to_string_phase(int phase) {
-    static constexpr const char* kNames[] = {"none",    "homing",    "light-up",  "camera-up",
-                                             "ramp-up", "capturing", "ramp-down", "writing"};
+    static constexpr const char* kNames[] = {"none",    "enabling",  "homing",    "light-up", "camera-up",
+                                             "ramp-up", "capturing", "ramp-down", "parking",  "writing"};
     return kNames[phase];
 }
 
@@ -101,7 +103,19 @@ void Daemon::begin_scan(const hid::StartScan& args, const char* why) {
     scan_started_us_ = now;
     scan_abort_reason_.clear();
     const bool home = (args.options & hid::scan_option::kHomeFirst) != 0 || !table_->status().homed;
-    if (home) {
+    if (!table_->status().enabled) {
+        // After an e-stop the drive was quick-stopped and is disabled; the
+        // clear-fault brought the appliance back, so power the drive up
+        // again before moving it.
+        state_.begin(home ? hid::DaemonState::kHoming : hid::DaemonState::kScanning, why, now);
+        scan_home_ = home;
+        if (drivers::Status s = table_->enable(); !s) {
+            fault(hid::fault::kDriveFault, "enabling: " + s.message());
+            return;
+        }
+        scan_phase_ = ScanPhase::kEnabling;
+        phase_deadline_us_ = now + 10 * kSecond;
+    } else if (home) {
         state_.begin(hid::DaemonState::kHoming, why, now);
         if (drivers::Status s = table_->home(); !s) {
             fault(hid::fault::kDriveFault, "homing: " + s.message());
@@ -125,6 +139,24 @@ void Daemon::service_scan(MonotonicUs now) {
     switch (scan_phase_) {
         case ScanPhase::kNone:
         case ScanPhase::kCameraUp: return;
+        case ScanPhase::kEnabling:
+            if (table.enabled && table.activity == drivers::TurntableActivity::kIdle) {
+                log_info("drive_enabled", {{"position_deg", table.position_deg}});
+                if (scan_home_) {
+                    if (drivers::Status s = table_->home(); !s) {
+                        fault(hid::fault::kDriveFault, "homing: " + s.message());
+                        return;
+                    }
+                    scan_phase_ = ScanPhase::kHoming;
+                    phase_deadline_us_ = now + 120 * kSecond;
+                } else {
+                    scan_phase_ = ScanPhase::kLightUp;
+                    phase_deadline_us_ = 0;
+                }
+            } else if (now > phase_deadline_us_) {
+                fault(hid::fault::kDriveFault, "the drive did not enable within 10 s");
+            }
+            return;
         case ScanPhase::kHoming:
             if (table.homed && table.activity == drivers::TurntableActivity::kIdle) {
                 log_info("homed", {{"position_deg", table.position_deg}});
@@ -209,6 +241,32 @@ void Daemon::service_scan(MonotonicUs now) {
         case ScanPhase::kRampDown:
             if (std::abs(table.velocity_deg_per_s) <= table_->config().standstill_deg_per_s ||
                 now > phase_deadline_us_) {
+                // The table stopped 360° + margin + the ramp past where it
+                // started: turn it back to the nearest whole turn, so that the
+                // subject faces the camera again (the next subject steps on
+                // facing it; a tracking session sees the face, not a profile).
+                // The capture is over: the light goes off first.
+                lights_gpio(false);
+                (void)light_->all_off();
+                park_target_deg_ = std::round(table.position_deg / 360.0) * 360.0;
+                if (std::abs(table.position_deg - park_target_deg_) > kParkToleranceDeg &&
+                    table_->move_to(park_target_deg_)) {
+                    scan_phase_ = ScanPhase::kParking;
+                    phase_deadline_us_ = now + 30 * kSecond;
+                    log_info("scan_park", {{"from_deg", table.position_deg}, {"to_deg", park_target_deg_}});
+                } else {
+                    finish_scan(true, "");
+                }
+            }
+            return;
+        case ScanPhase::kParking:
+            if ((std::abs(table.position_deg - park_target_deg_) <= kParkToleranceDeg &&
+                 std::abs(table.velocity_deg_per_s) <= table_->config().standstill_deg_per_s) ||
+                now > phase_deadline_us_) {
+                // The panorama is whole either way; a table that did not get
+                // back in time is logged, not a reason to drop the session.
+                if (now > phase_deadline_us_)
+                    log_warning("scan_park_timeout", {{"at_deg", table.position_deg}});
                 finish_scan(true, "");
             }
             return;

@@ -87,6 +87,9 @@ drivers::Status TurntableWorker::enable() {
 drivers::Status TurntableWorker::spin(double deg_per_s) {
     return command([deg_per_s](drivers::Turntable& t) { return t.spin(deg_per_s); });
 }
+drivers::Status TurntableWorker::move_to(double deg) {
+    return command([deg](drivers::Turntable& t) { return t.move_to(deg); });
+}
 drivers::Status TurntableWorker::home() {
     return command([](drivers::Turntable& t) { return t.home(); });
 }

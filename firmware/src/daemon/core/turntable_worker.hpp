@@ -42,6 +42,7 @@ public:
 
     drivers::Status enable();
     drivers::Status spin(double deg_per_s);
+    drivers::Status move_to(double deg);  // profile position, unwrapped table degrees
     drivers::Status home();
     drivers::Status stop();
     drivers::Status quick_stop();
