@@ -168,13 +168,21 @@ TEST(E2eLive, CameraDropsAreCountedAsSkippedFramesAndTracksHoldEveryDeliveredFra
     std::map<std::int64_t, const TruthFrame*> by_seq;
     std::size_t dropped_total = 0;
     for (const TruthFrame& f : *truth) {
-        if (f.scene != "tracking") continue;
-        dropped_total += f.fate == "drop-fault" ? 1 : 0;
+        // Every frame of the run, whatever its scene: a frame the sensor
+        // skipped (camera.drop) fired no strobe, so the simulator files its
+        // truth under "scan" (no coaxial light in its exposure).
+        dropped_total += f.delivered() ? 0 : 1;  // the fault's, and frames a busy simulator ran late on
         const auto seq = static_cast<std::int64_t>(f.seq);
         if (seq >= first && seq <= last && static_cast<std::int64_t>(f.mid_exposure_us) >= run_from_us)
             by_seq[seq] = &f;
     }
-    ASSERT_EQ(by_seq.size(), static_cast<std::size_t>(last - first + 1)) << "truth lacks frames of the run";
+    std::string missing_seqs;
+    for (std::int64_t seq = first; seq <= last && missing_seqs.size() < 200; ++seq)
+        if (by_seq.count(seq) == 0) missing_seqs += " " + std::to_string(seq);
+    ASSERT_EQ(by_seq.size(), static_cast<std::size_t>(last - first + 1))
+        << "truth lacks frames of the run (" << first << ".." << last << "):" << missing_seqs
+        << "; truth has " << truth->size() << " lines, the last seq "
+        << (truth->empty() ? -1 : static_cast<long long>(truth->back().seq));
     std::set<std::int64_t> got;
     std::size_t time_mismatches = 0;
     for (const LatencyRow& row : run.latency) {
@@ -185,17 +193,22 @@ TEST(E2eLive, CameraDropsAreCountedAsSkippedFramesAndTracksHoldEveryDeliveredFra
             ++time_mismatches;
     }
     EXPECT_EQ(time_mismatches, 0U) << "host frames that are not the camera's delivered frame of that seq";
-    std::size_t lost_in_range = 0, delivered_not_got = 0;
+    std::size_t lost_in_range = 0, drop_fault_in_range = 0, delivered_not_got = 0;
     for (const auto& [seq, f] : by_seq) {
-        if (!f->delivered())
+        if (!f->delivered()) {
             ++lost_in_range;
-        else if (got.count(seq) == 0)
+            drop_fault_in_range += f->fate == "drop-fault" ? 1 : 0;
+        } else if (got.count(seq) == 0) {
             ++delivered_not_got;
+        }
     }
     report_figure("camera_drop_frames_lost_in_run", static_cast<double>(lost_in_range), "frames");
+    report_figure("camera_drop_fault_frames_in_run", static_cast<double>(drop_fault_in_range), "frames");
     const auto span = static_cast<double>(last - first + 1);
-    EXPECT_GE(static_cast<double>(lost_in_range), 0.04 * span);  // 10 % drops: the fault did act
-    EXPECT_LE(static_cast<double>(lost_in_range), 0.2 * span);
+    // 10 % drops: the fault did act, and no more than it asked for (frames the
+    // simulator ran late on are lost too, and counted below, but not here).
+    EXPECT_GE(static_cast<double>(drop_fault_in_range), 0.04 * span);
+    EXPECT_LE(static_cast<double>(drop_fault_in_range), 0.2 * span);
 
     // Every skipped frame is explained: the camera lost it, or the link
     // lost it (undelivered / incomplete, both counted).

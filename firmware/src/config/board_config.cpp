@@ -196,6 +196,7 @@ void read_can(TomlReader& r, BoardCanConfig& c) {
     r.read_uint("can.sync_period_us", t.sync_period_us, 1000, 1'000'000);
     r.read_uint("can.drive_heartbeat_ms", t.drive_heartbeat_ms, 1, 10'000);
     r.read_uint("can.heartbeat_timeout_ms", t.heartbeat_timeout_ms, 2, 60'000);
+    r.read_uint("can.pdo_timeout_us", t.pdo_timeout_us, 0, 10'000'000);
     r.read_uint("can.master_heartbeat_ms", t.master_heartbeat_ms, 0, 10'000);
     r.read_uint("can.master_timeout_ms", t.master_timeout_ms, 0, 60'000);
     r.read_uint("can.sdo_timeout_ms", t.sdo_timeout_ms, 1, 10'000);

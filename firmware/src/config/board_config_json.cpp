@@ -188,6 +188,7 @@ nlohmann::json board_config_to_json(const BoardConfig& c) {
                 {"sync_period_us", t.sync_period_us},
                 {"drive_heartbeat_ms", t.drive_heartbeat_ms},
                 {"heartbeat_timeout_ms", t.heartbeat_timeout_ms},
+                {"pdo_timeout_us", t.pdo_timeout_us},
                 {"master_heartbeat_ms", t.master_heartbeat_ms},
                 {"master_timeout_ms", t.master_timeout_ms},
                 {"sdo_timeout_ms", t.sdo_timeout_ms},
@@ -293,6 +294,7 @@ drivers::Expected<BoardConfig> board_config_from_json(const nlohmann::json& j, c
     in.get("can.sync_period_us", t.sync_period_us);
     in.get("can.drive_heartbeat_ms", t.drive_heartbeat_ms);
     in.get("can.heartbeat_timeout_ms", t.heartbeat_timeout_ms);
+    in.get("can.pdo_timeout_us", t.pdo_timeout_us);
     in.get("can.master_heartbeat_ms", t.master_heartbeat_ms);
     in.get("can.master_timeout_ms", t.master_timeout_ms);
     in.get("can.sdo_timeout_ms", t.sdo_timeout_ms);

@@ -146,6 +146,10 @@ drivers::Status validate_board_config(const BoardConfig& c) {
             f, "can.heartbeat_timeout_ms",
             std::to_string(t.heartbeat_timeout_ms) +
                 " ms must exceed can.drive_heartbeat_ms = " + std::to_string(t.drive_heartbeat_ms) + " ms");
+    if (t.pdo_timeout_us != 0 && t.pdo_timeout_us <= t.sync_period_us)
+        return key_error(f, "can.pdo_timeout_us",
+                         std::to_string(t.pdo_timeout_us) + " us must exceed can.sync_period_us = " +
+                             std::to_string(t.sync_period_us) + " us (0: five SYNC periods)");
     if (t.master_timeout_ms != 0 && t.master_timeout_ms <= t.master_heartbeat_ms)
         return key_error(f, "can.master_timeout_ms",
                          std::to_string(t.master_timeout_ms) +

@@ -6,24 +6,16 @@
 
 #include <CLI/CLI.hpp>
 
-#include "cli/device_options.hpp"
+#include "cli/live_session_flags.hpp"
 
 namespace emask::host::cli {
 
 struct LiveTrackOptions {
     bool live = false;
-    DeviceOptions device;
     std::string model;
     std::string map;
     std::string texture;
-    std::string out;
-    std::string duration_s = "0";
-    std::string rate_hz = "60";
-    std::string exposure_us = "2000";
-    std::string seeds;
-    std::string spot_size_px = "4";
-    std::string save_every = "0";
-    bool json = false;
+    LiveSessionFlags session;  // device selection and tracking settings, as `emask view --live`
 };
 
 // Adds --live and its options to the `track` subcommand. `--auto N` and

@@ -61,7 +61,7 @@ void write_rows(std::FILE* out, int frame, std::span<const tracker::Spot> spots)
 int run_track(const TrackOptions& o) {
     // Our errors are one line each; OpenCV's own warnings would add more.
     cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
-    if (!o.live.model.empty() || !o.live.map.empty() || !o.live.device.device.empty())
+    if (!o.live.model.empty() || !o.live.map.empty() || !o.live.session.device.device.empty())
         return fail("--model, --map and --device are for --live (the offline mode reads --frames)");
     if (o.frames.empty()) return fail("--frames is required (a quoted glob such as 'dir/*.png', or a video)");
     if (o.out.empty()) return fail("--out is required (the CSV to write)");

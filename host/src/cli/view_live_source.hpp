@@ -8,7 +8,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "cli/device_options.hpp"
+#include "cli/live_session_flags.hpp"
 #include "live/live_feed.hpp"
 
 namespace emask::host {
@@ -16,16 +16,9 @@ namespace emask::host {
 // As given on the command line (numbers as text, so that a bad value is
 // exit 2 naming the flag).
 struct ViewLiveOptions {
-    cli::DeviceOptions device;     // --device, --serial, --connect-timeout-ms
-    std::string out;               // --out DIR: the recording (tracks.csv, latency.csv, session/, ...)
-    std::string duration_s = "0";  // 0: until the window is closed or the device stops tracking
-    std::string rate_hz = "60";
-    std::string exposure_us = "2000";
-    std::string auto_count;  // --auto N (default 64 when --seeds is not given)
-    std::string seeds;
-    std::string spot_size_px = "4";
-    std::string save_every = "0";
-    bool json = false;
+    std::string out;                // --out DIR: the recording (tracks.csv, latency.csv, session/, ...)
+    std::string auto_count;         // --auto N (default 64 when --seeds is not given)
+    cli::LiveSessionFlags session;  // device selection and tracking settings, as `emask track --live`
 };
 
 struct ViewLiveSource {
