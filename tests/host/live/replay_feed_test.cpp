@@ -63,23 +63,29 @@ TEST(ReplayFeed, PlaysEveryFrameInOrderAndEnds) {
 
 TEST(ReplayFeed, PacesFramesByTheirNumbers) {
     ReplayOptions o;
-    o.fps = 50;  // frames 0..6 span 6 frame periods = 120 ms
+    o.fps = 50;  // frames 0, 1, 2, 5, 6: due 0, 20, 40, 100, 120 ms after the replay starts
     std::vector<std::int64_t> at;
     std::mutex m;
     o.on_step = [&](std::uint32_t, WarpStepResult) {
         const std::lock_guard<std::mutex> lock(m);
         at.push_back(static_cast<std::int64_t>(drivers::monotonic_now_us()));
     };
+    // The replay's clock starts in the constructor; a step is paced against
+    // it, not against the step before (frame 0 builds the warper, which may
+    // take long on a loaded machine: the later frames must not wait for that).
+    const auto before_us = static_cast<std::int64_t>(drivers::monotonic_now_us());
     ReplayFeed feed(warp::test::synthetic_model(), test::one_kernel_map(), "map.toml", tracks(), "tracks.csv",
                     o);
     ASSERT_TRUE(wait_until_ended(feed, std::chrono::seconds(20)));
     const std::lock_guard<std::mutex> lock(m);
     ASSERT_EQ(at.size(), 5U);
-    const double span_ms = static_cast<double>(at.back() - at.front()) / 1000.0;
-    EXPECT_GE(span_ms, 115.0);  // never early
-    EXPECT_LE(span_ms, 400.0);  // a loaded 2-core machine may be late, not this late
-    // The gap 2 → 5 is three periods (60 ms).
-    EXPECT_GE(static_cast<double>(at[3] - at[2]) / 1000.0, 55.0);
+    const std::int64_t due_ms[] = {0, 20, 40, 100, 120};
+    for (std::size_t k = 0; k < at.size(); ++k) {
+        const double after_ms = static_cast<double>(at[k] - before_us) / 1000.0;
+        EXPECT_GE(after_ms, static_cast<double>(due_ms[k]) - 0.5)
+            << "frame " << k << " early";  // never early
+        EXPECT_LE(after_ms, static_cast<double>(due_ms[k]) + 400.0) << "frame " << k << " far too late";
+    }
 }
 
 TEST(ReplayFeed, StopEndsALoopingReplay) {

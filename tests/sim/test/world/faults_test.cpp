@@ -34,6 +34,10 @@ TEST(Faults, SetsEveryParameter) {
     EXPECT_EQ(w.faults.can_delay_ms.load(), 20U);
     ASSERT_TRUE(apply(w, "drive.heartbeat_stop"));
     EXPECT_TRUE(w.faults.drive_heartbeat_stop.load());
+    ASSERT_TRUE(apply(w, "drive.heartbeat_stop off"));
+    EXPECT_FALSE(w.faults.drive_heartbeat_stop.load());
+    ASSERT_TRUE(apply(w, "drive.heartbeat_stop on"));
+    EXPECT_TRUE(w.faults.drive_heartbeat_stop.load());
     ASSERT_TRUE(apply(w, "drive.fault 0x8611"));
     ASSERT_TRUE(apply(w, "drive.fault 0x7500"));
     EXPECT_EQ(w.faults.drive_fault_code.load(), 0x7500U);
@@ -76,7 +80,8 @@ TEST(Faults, RefusesBadInputNamingTheFault) {
     EXPECT_NE(message("can.drop -1").find("out of range"), std::string::npos);
     EXPECT_NE(message("can.drop five").find("not a number"), std::string::npos);
     EXPECT_NE(message("can.drop").find("takes argument PCT"), std::string::npos);
-    EXPECT_NE(message("drive.heartbeat_stop now").find("no argument"), std::string::npos);
+    EXPECT_NE(message("drive.heartbeat_stop now").find("on or off"), std::string::npos);
+    EXPECT_NE(message("drive.heartbeat_stop on off").find("drive.heartbeat_stop"), std::string::npos);
     EXPECT_NE(message("drive.fault 0x0fff").find("out of range"), std::string::npos);
     EXPECT_NE(message("modbus.exception 12").find("out of range"), std::string::npos);
     EXPECT_NE(message("gpio.estop maybe").find("on or off"), std::string::npos);
