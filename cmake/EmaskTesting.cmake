@@ -5,6 +5,22 @@
 #   bench  Google Benchmark binaries, run with a short min-time as a smoke test
 #   lint   formatting checks
 
+# emask_unit_tests: a target that builds what the unit-labelled tests run,
+# and nothing else, so that CI's ASan/UBSan pass (`ctest -L unit`) compiles
+# no HIL test, benchmark or simulator tool it would not run. Test
+# executables join it through emask_add_gtest and emask_add_fuzzer; a unit
+# test that runs another program names it with emask_unit_test_uses().
+if(NOT TARGET emask_unit_tests)
+  add_custom_target(emask_unit_tests)
+endif()
+
+# emask_unit_test_uses(TARGET ...): programs a unit-labelled test runs.
+function(emask_unit_test_uses)
+  foreach(t IN LISTS ARGN)
+    add_dependencies(emask_unit_tests ${t})
+  endforeach()
+endfunction()
+
 # emask_add_gtest(NAME SOURCES ... LIBS ... [LABELS ...] [RUN_SERIAL])   (default label: unit)
 # One GoogleTest executable; every TEST() becomes its own CTest test.
 # RUN_SERIAL: ctest runs these tests alone, never beside another test (for
@@ -22,6 +38,9 @@ function(emask_add_gtest name)
     set(serial RUN_SERIAL TRUE)
   endif()
   gtest_discover_tests(${name} PROPERTIES LABELS "${ARG_LABELS}" ${serial} DISCOVERY_TIMEOUT 60)
+  if("unit" IN_LIST ARG_LABELS)
+    add_dependencies(emask_unit_tests ${name})
+  endif()
 endfunction()
 
 # emask_add_fuzzer(NAME SOURCES ... LIBS ...)
@@ -52,6 +71,7 @@ function(emask_add_fuzzer name)
     target_sources(${name} PRIVATE "${PROJECT_SOURCE_DIR}/tests/fuzz/replay_main.cpp")
     add_test(NAME ${name}_corpus COMMAND ${name} "${corpus}")
     set_tests_properties(${name}_corpus PROPERTIES LABELS "fuzz;unit")
+    add_dependencies(emask_unit_tests ${name})
   endif()
   if(NOT TARGET emask_fuzzers)
     add_custom_target(emask_fuzzers)

@@ -1,5 +1,5 @@
 # Tests: GoogleTest unit tests, fuzzers, benchmarks (and later HIL suites).
-# Labels: unit, fuzz, bench, lint (later: hil, kernel).
+# Labels: unit, fuzz, bench, lint, cli, hil, kernel (docs/testing.md).
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
@@ -26,4 +26,5 @@ add_subdirectory(bench)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/e2e/CMakeLists.txt)
   add_subdirectory(e2e)  # the HIL scenario suite, host CLI included (issue 8)
 endif()
+add_subdirectory(kernel)  # real kernel drivers in a QEMU guest (issue 9)
 add_subdirectory(lint)

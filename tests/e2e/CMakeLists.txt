@@ -9,6 +9,7 @@ if(NOT (TARGET emask AND TARGET emaskd AND TARGET emask-sim AND TARGET emask_hos
 endif()
 
 find_package(nlohmann_json REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
 
 add_library(emask_e2e_support STATIC
   support/cli_process.cpp
@@ -33,7 +34,9 @@ emask_add_gtest(emask_e2e_test
     modbus_faults_test.cpp
     live_faults_test.cpp
     malformed_reports_test.cpp
-  LIBS emask_e2e_support
+    live_view_test.cpp
+  LIBS emask_e2e_support ${OpenCV_LIBS}
   LABELS hil
   RUN_SERIAL)
+target_include_directories(emask_e2e_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 add_dependencies(emask_e2e_test emask emaskd emask-sim emask-sim-head emask-sim-performance)

@@ -16,6 +16,8 @@ if(SHELLCHECK)
   add_test(NAME shellcheck
     COMMAND ${SHELLCHECK} scripts/demo scripts/demo-sim-appliance scripts/demo-emaskd scripts/demo-head-model scripts/demo-live scripts/measure-live scripts/install-gltf-validator scripts/install-deps scripts/test .ci/run
             boards/common/usb-gadget/emask-gadget
+            tests/kernel/fetch-kernel tests/kernel/make-initramfs tests/kernel/run-kernel-suite
+            tests/kernel/guest/init tests/kernel/guest/run-suite
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(shellcheck PROPERTIES LABELS lint)
 else()

@@ -18,3 +18,4 @@ add_test(NAME track_pipeline_end_to_end
     -DWORK=${CMAKE_CURRENT_BINARY_DIR}/track_pipeline
     -P ${CMAKE_CURRENT_SOURCE_DIR}/track_pipeline.cmake)
 set_tests_properties(track_pipeline_end_to_end PROPERTIES LABELS "unit;cli" TIMEOUT 300)
+emask_unit_test_uses(emask-spot-sequence emask emask-track-eval)

@@ -466,8 +466,10 @@ Status V4l2Camera::do_configure(const CameraConfig& config, CameraConfig& applie
     const bool have_parm = xioctl(io_, fd_.get(), VIDIOC_G_PARM, &parm) == 0;
     if (config.frame_duration_us != 0 && have_parm &&
         (parm.parm.capture.capability & V4L2_CAP_TIMEPERFRAME) != 0) {
-        parm.parm.capture.timeperframe.numerator = config.frame_duration_us;
-        parm.parm.capture.timeperframe.denominator = 1'000'000;
+        const camera_internal::TimePerFrame tpf =
+            camera_internal::time_per_frame_for_us(config.frame_duration_us);
+        parm.parm.capture.timeperframe.numerator = tpf.numerator;
+        parm.parm.capture.timeperframe.denominator = tpf.denominator;
         if (const int err = xioctl(io_, fd_.get(), VIDIOC_S_PARM, &parm))
             return fail_errno(
                 err, "VIDIOC_S_PARM frame duration " + std::to_string(config.frame_duration_us) + " us");

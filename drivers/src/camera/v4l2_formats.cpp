@@ -216,6 +216,16 @@ std::uint32_t fraction_to_us(std::uint32_t numerator, std::uint32_t denominator)
                                                           : static_cast<std::uint32_t>(us);
 }
 
+TimePerFrame time_per_frame_for_us(std::uint32_t us) noexcept {
+    if (us == 0) return {0, 1};
+    const auto n = static_cast<std::uint32_t>((1'000'000U + us / 2U) / us);  // frames per second, rounded
+    if (n >= 1 && fraction_to_us(1, n) == us) return {1, n};
+    const auto ntsc = static_cast<std::uint32_t>((1'001'000ULL + us / 2U) / us);  // 1000 x fps x 1.001
+    if (ntsc >= 1 && ntsc <= 4'000'000U && fraction_to_us(1001, 1000 * ntsc) == us)
+        return {1001, 1000 * ntsc};
+    return {us, 1'000'000};
+}
+
 std::uint32_t choose_frame_duration_us(std::uint32_t wanted_us, const FrameIntervals& intervals) noexcept {
     if (intervals.discrete) {
         std::uint32_t best = wanted_us;

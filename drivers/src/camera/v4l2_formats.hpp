@@ -73,6 +73,17 @@ std::uint32_t choose_frame_duration_us(std::uint32_t wanted_us, const FrameInter
 // numerator/denominator seconds -> us, rounded; 0 for a zero denominator.
 std::uint32_t fraction_to_us(std::uint32_t numerator, std::uint32_t denominator) noexcept;
 
+// The V4L2 timeperframe for a duration in us: the fraction a device lists
+// whose rounding gives exactly `us` (1/N s, or 1001/(1000*N) s for the NTSC
+// rates), else us/1000000. Drivers with a list of intervals pick the first
+// one no longer than the request, so 33333/1000000 (just under 1/30 s)
+// would get 1/40 s; 1/30 gets 1/30.
+struct TimePerFrame {
+    std::uint32_t numerator = 0;
+    std::uint32_t denominator = 1;
+};
+TimePerFrame time_per_frame_for_us(std::uint32_t us) noexcept;
+
 // Clamps `roi` into `bounds` (keeps its size where it fits, else shrinks).
 RectPx clamp_rect(const RectPx& roi, const RectPx& bounds) noexcept;
 

@@ -212,6 +212,11 @@ private:
                 const std::int64_t frame_rt =
                     static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
                 rx.timestamp_us = realtime_to_monotonic_us(frame_rt, now_rt, now_mono);
+                // The conversion reads two clocks, a few µs apart (tens under
+                // emulation), so two frames stamped µs apart could come out
+                // in the wrong order: one bus's stamps never decrease.
+                if (rx.timestamp_us < last_rx_us_) rx.timestamp_us = last_rx_us_;
+                last_rx_us_ = rx.timestamp_us;
             } else if (c->cmsg_type == SO_RXQ_OVFL) {
                 std::uint32_t dropped = 0;  // cumulative since the socket opened
                 std::memcpy(&dropped, CMSG_DATA(c), sizeof dropped);
@@ -255,6 +260,7 @@ private:
     bool kernel_timestamps_;
     CanBusState state_ = CanBusState::kErrorActive;
     CanBusStats stats_;
+    MonotonicUs last_rx_us_ = 0;  // the newest kernel stamp handed out
 };
 
 }  // namespace

@@ -197,6 +197,8 @@ void read_can(TomlReader& r, BoardCanConfig& c) {
     r.read_uint("can.drive_heartbeat_ms", t.drive_heartbeat_ms, 1, 10'000);
     r.read_uint("can.heartbeat_timeout_ms", t.heartbeat_timeout_ms, 2, 60'000);
     r.read_uint("can.pdo_timeout_us", t.pdo_timeout_us, 0, 10'000'000);
+    r.read_uint("can.angle_max_extrapolation_us", t.max_extrapolation_us, 0, 10'000'000);
+    r.read_uint("can.angle_max_gap_us", t.max_gap_us, 0, 10'000'000);
     r.read_uint("can.master_heartbeat_ms", t.master_heartbeat_ms, 0, 10'000);
     r.read_uint("can.master_timeout_ms", t.master_timeout_ms, 0, 60'000);
     r.read_uint("can.sdo_timeout_ms", t.sdo_timeout_ms, 1, 10'000);
@@ -229,6 +231,10 @@ void read_storage(TomlReader& r, BoardStorageConfig& s) {
     long long min_free_mb = static_cast<long long>(s.min_free_bytes >> 20);
     r.read_int("storage.min_free_mb", min_free_mb, 0, 1LL << 20, false);
     s.min_free_bytes = static_cast<std::uint64_t>(min_free_mb) << 20;
+}
+
+void read_daemon(TomlReader& r, BoardDaemonConfig& d) {
+    r.read_uint("daemon.realtime_priority", d.realtime_priority, 0, 99);
 }
 
 void read_limits(TomlReader& r, BoardLimits& l) {
@@ -296,6 +302,7 @@ drivers::Expected<BoardConfig> parse_board_config(std::string_view toml_text, co
     read_can(r, c.can);
     read_usb(r, c.usb);
     read_storage(r, c.storage);
+    read_daemon(r, c.daemon);
     read_calibration(r, c.calibration, c.camera.photo_camera);
     c.simulated = r.has("sim");
     r.mark_opaque("sim");  // emask-sim's own table (tests/sim/app/sim_config.cpp checks it)

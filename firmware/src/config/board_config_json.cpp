@@ -93,6 +93,12 @@ public:
             out = static_cast<T>(v);
         }
     }
+    // A key newer firmware added: absent in older records, which keep `out`.
+    template <typename T>
+    void get_if_present(const std::string& key, T& out) {
+        if (find(key) != nullptr) get(key, out);
+    }
+
     template <typename T>
     void get_optional(const std::string& key, std::optional<T>& out) {
         out.reset();
@@ -189,6 +195,8 @@ nlohmann::json board_config_to_json(const BoardConfig& c) {
                 {"drive_heartbeat_ms", t.drive_heartbeat_ms},
                 {"heartbeat_timeout_ms", t.heartbeat_timeout_ms},
                 {"pdo_timeout_us", t.pdo_timeout_us},
+                {"angle_max_extrapolation_us", t.max_extrapolation_us},
+                {"angle_max_gap_us", t.max_gap_us},
                 {"master_heartbeat_ms", t.master_heartbeat_ms},
                 {"master_timeout_ms", t.master_timeout_ms},
                 {"sdo_timeout_ms", t.sdo_timeout_ms},
@@ -205,6 +213,7 @@ nlohmann::json board_config_to_json(const BoardConfig& c) {
                     {"max_bytes", c.storage.max_bytes},
                     {"max_sessions", c.storage.max_sessions},
                     {"min_free_bytes", c.storage.min_free_bytes}};
+    j["daemon"] = {{"realtime_priority", c.daemon.realtime_priority}};
     json intensity = json::object();
     for (auto ch : mb::kAllLightChannels)
         intensity[mb::to_string(ch)] = c.limits.max_intensity_permille[mb::index_of(ch)];
@@ -295,6 +304,8 @@ drivers::Expected<BoardConfig> board_config_from_json(const nlohmann::json& j, c
     in.get("can.drive_heartbeat_ms", t.drive_heartbeat_ms);
     in.get("can.heartbeat_timeout_ms", t.heartbeat_timeout_ms);
     in.get("can.pdo_timeout_us", t.pdo_timeout_us);
+    in.get_if_present("can.angle_max_extrapolation_us", t.max_extrapolation_us);
+    in.get_if_present("can.angle_max_gap_us", t.max_gap_us);
     in.get("can.master_heartbeat_ms", t.master_heartbeat_ms);
     in.get("can.master_timeout_ms", t.master_timeout_ms);
     in.get("can.sdo_timeout_ms", t.sdo_timeout_ms);
@@ -312,6 +323,7 @@ drivers::Expected<BoardConfig> board_config_from_json(const nlohmann::json& j, c
     in.get("storage.max_bytes", c.storage.max_bytes);
     in.get("storage.max_sessions", c.storage.max_sessions);
     in.get("storage.min_free_bytes", c.storage.min_free_bytes);
+    in.get_if_present("daemon.realtime_priority", c.daemon.realtime_priority);
 
     for (auto ch : mb::kAllLightChannels)
         in.get(std::string("limits.max_intensity_permille.") + mb::to_string(ch),

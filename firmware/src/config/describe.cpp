@@ -71,6 +71,10 @@ std::string describe(const BoardConfig& c) {
       << "-byte reports)\n";
     o << "  storage          " << c.storage.path << ", at most " << (c.storage.max_bytes >> 20) << " MB and "
       << c.storage.max_sessions << " sessions, keeps " << (c.storage.min_free_bytes >> 20) << " MB free\n";
+    o << "  daemon           "
+      << (c.daemon.realtime_priority > 0 ? "SCHED_FIFO priority " + std::to_string(c.daemon.realtime_priority)
+                                         : std::string("normal scheduling (no realtime priority)"))
+      << "\n";
     const auto& l = c.limits;
     o << "  limits           intensity coax/photo/line " << l.max_intensity_permille[0] << "/"
       << l.max_intensity_permille[1] << "/" << l.max_intensity_permille[2] << " permille, strobe duty "

@@ -20,6 +20,10 @@ void add_live_session_flags(CLI::App& cmd, LiveSessionFlags& f) {
     cmd.add_option("--spot-size-px", f.spot_size_px, "--live: expected spot diameter in px (default 4)");
     cmd.add_option("--save-every", f.save_every,
                    "--live: render warped/frame_NNNNN.png every K-th frame (default 0: none)");
+    cmd.add_option(
+        "--rt-priority", f.rt_priority,
+        "--live: run the receive-and-warp thread SCHED_FIFO at priority N (1..99; needs CAP_SYS_NICE "
+        "or an rtprio limit; default 0: the normal scheduler)");
     cmd.add_flag("--json", f.json, "--live: print live-summary.json on stdout at the end");
 }
 
@@ -43,6 +47,7 @@ live::LiveOptions parse_live_session_flags(const LiveSessionFlags& f, int auto_c
     lo.exposure_us = static_cast<std::uint32_t>(parse_unsigned("--exposure-us", f.exposure_us, 1, 999'999));
     lo.spot_size_px = parse_positive("--spot-size-px", f.spot_size_px, 64);
     lo.save_every = static_cast<int>(parse_unsigned("--save-every", f.save_every, 0, 1'000'000));
+    lo.realtime_priority = static_cast<int>(parse_unsigned("--rt-priority", f.rt_priority, 0, 99));
     if (auto_count < 0 || auto_count > 65535)
         throw CommandFailure(kExitUsage, "--auto N needs 1 <= N <= 65535, got " + std::to_string(auto_count));
     lo.auto_count = auto_count == 0 ? 64 : auto_count;

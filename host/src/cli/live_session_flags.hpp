@@ -22,6 +22,7 @@ struct LiveSessionFlags {
     std::string seeds;  // --seeds FILE (listed seeds) instead of auto detection
     std::string spot_size_px = "4";
     std::string save_every = "0";
+    std::string rt_priority = "0";  // SCHED_FIFO priority of the live thread; 0 = normal
     bool json = false;
 };
 

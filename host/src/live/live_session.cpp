@@ -1,5 +1,10 @@
 #include "live/live_session.hpp"
 
+#include <pthread.h>
+#include <sched.h>
+
+#include <cstring>
+
 #include <algorithm>
 #include <array>
 #include <atomic>
@@ -205,6 +210,14 @@ void LiveSession::Impl::on_frame(const device::FrameView& v) {
 }
 
 void LiveSession::Impl::run() {
+    if (options.realtime_priority > 0) {
+        sched_param p{};
+        p.sched_priority = options.realtime_priority;
+        const int err = ::pthread_setschedparam(::pthread_self(), SCHED_FIFO, &p);
+        if (err != 0)
+            say("realtime priority " + std::to_string(options.realtime_priority) + " refused (" +
+                std::strerror(err) + "): the live thread runs with the normal scheduler");
+    }
     last_report_us = static_cast<std::int64_t>(drivers::monotonic_now_us());
     const auto end_us = options.duration_s > 0
                             ? started_us + static_cast<std::int64_t>(std::llround(options.duration_s * 1e6))

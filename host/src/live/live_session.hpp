@@ -65,6 +65,10 @@ struct LiveOptions {
     std::chrono::milliseconds link_lost_after{10000};
     // Progress lines ("emask track: ...") to stderr.
     bool verbose = true;
+    // > 0: the receive-and-warp thread runs SCHED_FIFO at this priority
+    // (1..99), so that a busy host does not delay the warp behind other
+    // work; refused (no CAP_SYS_NICE or rtprio limit), it says so and runs on.
+    int realtime_priority = 0;
 };
 
 struct LiveOutcome {

@@ -20,6 +20,7 @@ function(emask_hw_test name rc regex)
             "-DEXPECT_REGEX=${regex}" -P ${EMASK_HW_EXPECT})
   set_tests_properties(${name} PROPERTIES LABELS unit TIMEOUT 60)
 endfunction()
+emask_unit_test_uses(emask-hw)
 
 emask_hw_test(emask_hw_help 0 "camera.*gpio|gpio.*camera" --help)
 emask_hw_test(emask_hw_camera_help 0 "list.*capture" camera --help)

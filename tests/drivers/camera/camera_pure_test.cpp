@@ -199,6 +199,24 @@ TEST(CameraV4l2Intervals, NearestDiscreteAndClampedStepwise) {
     EXPECT_EQ(fraction_to_us(1, 0), 0U);
 }
 
+TEST(CameraV4l2Intervals, TimePerFrameIsTheFractionTheDeviceListsNotJustUnderIt) {
+    const auto is = [](TimePerFrame t, std::uint32_t n, std::uint32_t d) {
+        return t.numerator == n && t.denominator == d;
+    };
+    EXPECT_TRUE(is(time_per_frame_for_us(33333), 1, 30));  // not 33333/1000000, just under 1/30
+    EXPECT_TRUE(is(time_per_frame_for_us(16667), 1, 60));
+    EXPECT_TRUE(is(time_per_frame_for_us(8333), 1, 120));
+    EXPECT_TRUE(is(time_per_frame_for_us(1000000), 1, 1));
+    EXPECT_TRUE(is(time_per_frame_for_us(2000000), 2000000, 1000000));  // 0.5 fps: no 1/N
+    EXPECT_TRUE(is(time_per_frame_for_us(33367), 1001, 30000));         // 29.97 fps
+    EXPECT_TRUE(is(time_per_frame_for_us(16683), 1001, 60000));         // 59.94 fps
+    EXPECT_TRUE(is(time_per_frame_for_us(12345), 12345, 1000000));      // no rate of either family
+    EXPECT_TRUE(is(time_per_frame_for_us(0), 0, 1));
+    for (std::uint32_t us : {1000U, 8333U, 10000U, 16667U, 33333U, 33367U, 40000U, 66667U, 12345U})
+        EXPECT_EQ(fraction_to_us(time_per_frame_for_us(us).numerator, time_per_frame_for_us(us).denominator),
+                  us);
+}
+
 TEST(CameraRoi, ClampsIntoBounds) {
     const RectPx bounds{0, 0, 640, 480};
     EXPECT_EQ(clamp_rect({10, 10, 100, 100}, bounds), (RectPx{10, 10, 100, 100}));

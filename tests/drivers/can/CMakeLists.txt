@@ -35,6 +35,7 @@ add_test(NAME emask_hw_turntable_bad_node
           "-DEXPECT=--node"
           -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_failure.cmake)
 set_tests_properties(emask_hw_can_bad_frame emask_hw_turntable_bad_node PROPERTIES LABELS unit)
+emask_unit_test_uses(emask-hw)
 
 # The simcan backend against a scripted simulator socket (a thread answers
 # the handshake): label hil.

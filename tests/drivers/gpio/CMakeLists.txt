@@ -13,6 +13,7 @@ function(emask_hw_gpio_test name rc regex)
             "-DEXPECT_REGEX=${regex}" -P ${PROJECT_SOURCE_DIR}/tests/drivers/camera/emask_hw_expect.cmake)
   set_tests_properties(${name} PROPERTIES LABELS unit TIMEOUT 60)
 endfunction()
+emask_unit_test_uses(emask-hw)
 
 emask_hw_gpio_test(emask_hw_gpio_help 0 "get.*set.*watch" gpio --help)
 emask_hw_gpio_test(emask_hw_gpio_get_absent 1 "cannot open gpiod:gpiochip99.*no GPIO chip 'gpiochip99'.*gpioinfo"

@@ -35,3 +35,4 @@ add_test(NAME gadget_fake_configfs
   COMMAND ${EMASK_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/emask_gadget_test.sh ${emask_gadget}
           $<TARGET_FILE:emask-hid-descriptor>)
 set_tests_properties(gadget_fake_configfs PROPERTIES LABELS unit)
+emask_unit_test_uses(emask-hw emask-hid-descriptor)

@@ -34,7 +34,7 @@ drivers::Expected<std::unique_ptr<Scenario>> Scenario::start(const ApplianceOpti
     return s;
 }
 
-std::string Scenario::device_url() const { return "hidsock:" + app->sim.endpoint("hid"); }
+std::string Scenario::device_url() const { return app->host_url(); }
 
 std::map<std::string, std::string> Scenario::cli_env() const {
     return {{"EMASK_DEVICE", device_url()}, {"EMASK_SIM_DIR", app->sim.dir()}};

@@ -36,7 +36,8 @@ public:
 
     std::unique_ptr<Appliance> app;
 
-    // "hidsock:PATH" of the appliance's virtual HID link.
+    // The host end's URL: "hidsock:PATH" of the virtual HID link, or the
+    // ApplianceOptions host_url (hidapi:... on the kernel board).
     std::string device_url() const;
     // The environment every CLI run gets (EMASK_DEVICE, EMASK_SIM_DIR).
     std::map<std::string, std::string> cli_env() const;

@@ -1,5 +1,6 @@
 #include "devices.hpp"
 
+#include "emask/sim/can_bus_port.hpp"
 #include "emask/sim/can_hub.hpp"
 #include "emask/sim/render.hpp"
 #include "emask/sim/virtual_camera.hpp"
@@ -14,7 +15,8 @@ struct Devices::Impl {
     // Declared in start order, so they are destroyed in reverse: the camera
     // first (it reads everything else), the bus and lines last.
     std::shared_ptr<VirtualDrive> drive;
-    std::unique_ptr<CanHub> can;
+    std::unique_ptr<CanHub> can;           // the simulated bus, or
+    std::unique_ptr<CanBusPort> can_port;  // the drive on a kernel bus (socketcan:)
     std::unique_ptr<VirtualGpio> gpio;
     std::unique_ptr<VirtualLight> light;
     std::unique_ptr<VirtualHidLink> hid;
@@ -76,10 +78,18 @@ drivers::Expected<std::unique_ptr<Devices>> Devices::start(World& world, const S
     if (!drive) return drivers::Status(drive.status().code(), "turntable drive: " + drive.status().message());
     impl->drive = std::shared_ptr<VirtualDrive>(std::move(*drive));
 
-    CanHubOptions can_options;
-    can_options.path = config.can_path;
-    can_options.log_path = config.can_log;
-    if (auto s = take(CanHub::start(world, can_options, {impl->drive}), impl->can, "CAN bus"); !s) return s;
+    if (!config.can_kernel_url.empty()) {
+        CanBusPortOptions port_options;
+        port_options.url = config.can_kernel_url;
+        if (auto s = take(CanBusPort::start(port_options, {impl->drive}), impl->can_port, "CAN bus"); !s)
+            return s;
+    } else {
+        CanHubOptions can_options;
+        can_options.path = config.can_path;
+        can_options.log_path = config.can_log;
+        if (auto s = take(CanHub::start(world, can_options, {impl->drive}), impl->can, "CAN bus"); !s)
+            return s;
+    }
 
     VirtualGpioOptions gpio_options;
     gpio_options.socket_path = config.gpio_path;
@@ -88,13 +98,19 @@ drivers::Expected<std::unique_ptr<Devices>> Devices::start(World& world, const S
     if (auto s = take(VirtualLight::start(world, light_options(config)), impl->light, "light controller"); !s)
         return s;
 
-    VirtualHidLinkOptions hid_options;
-    hid_options.socket_path = config.hid_path;
-    hid_options.interval_us = config.hid_speed == "full" ? 1000 : 125;
-    if (auto s = take(VirtualHidLink::start(world, hid_options), impl->hid, "USB-HID link"); !s) return s;
+    // With hidg: the USB link is the kernel's gadget and host stacks.
+    if (config.hid_kernel_url.empty()) {
+        VirtualHidLinkOptions hid_options;
+        hid_options.socket_path = config.hid_path;
+        hid_options.interval_us = config.hid_speed == "full" ? 1000 : 125;
+        if (auto s = take(VirtualHidLink::start(world, hid_options), impl->hid, "USB-HID link"); !s) return s;
+    }
 
-    if (auto s = take(VirtualCamera::start(world, camera_options(config)), impl->camera, "camera"); !s)
-        return s;
+    // With v4l2: the camera is the kernel's (vivid), not the rendered world.
+    if (config.camera_kernel_url.empty()) {
+        if (auto s = take(VirtualCamera::start(world, camera_options(config)), impl->camera, "camera"); !s)
+            return s;
+    }
 
     return std::unique_ptr<Devices>(new Devices(std::move(impl)));
 }
@@ -114,6 +130,7 @@ std::vector<std::pair<std::string, std::string>> Devices::endpoints() const {
         }
     };
     add(impl_->can);
+    add(impl_->can_port);
     add(impl_->gpio);
     add(impl_->light);
     add(impl_->hid);

@@ -150,10 +150,16 @@ int main(int argc, char** argv) {
     const auto set = [](std::string& dst, const std::string& v) {
         if (!v.empty()) dst = v;
     };
-    set(config.can_path, can);
+    // A socket given on the command line replaces a kernel device of the board.
+    const auto set_device = [](std::string& dst, std::string& kernel_url, const std::string& v) {
+        if (v.empty()) return;
+        dst = v;
+        kernel_url.clear();
+    };
+    set_device(config.can_path, config.can_kernel_url, can);
     set(config.gpio_path, gpio);
-    set(config.camera_path, camera);
-    set(config.hid_path, hid);
+    set_device(config.camera_path, config.camera_kernel_url, camera);
+    set_device(config.hid_path, config.hid_kernel_url, hid);
     set(config.ctl_path, ctl);
     set(config.modbus_rtu_link, modbus_rtu_link);
     set(config.endpoints_json, endpoints_json);

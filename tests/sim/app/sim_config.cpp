@@ -145,20 +145,33 @@ drivers::Expected<SimConfig> load_sim_config(const std::string& board_file) {
     const std::filesystem::path base = std::filesystem::absolute(board_file).parent_path();
     const std::string& f = board_file;
 
+    // A device the simulator serves has its simulator scheme. A few may
+    // instead name a real kernel device (the kernel-in-the-loop board,
+    // boards/sim-kernel): the simulator then attaches to it (the drive on
+    // socketcan:) or leaves it to the kernel (hidg:, v4l2:), and the URL is
+    // kept in `kernel_out`.
     struct UrlKey {
         std::string_view key;
         std::string_view scheme;
         std::string* out;
+        std::string_view kernel_scheme;  // "" = only the simulator scheme
+        std::string* kernel_out;
     };
     const UrlKey urls[] = {
-        {"can.bus", "simcan", &c.can_path},
-        {"gpio.chip", "simgpio", &c.gpio_path},
-        {"camera.device", "simcam", &c.camera_path},
-        {"usb.hid", "hidsock", &c.hid_path},
+        {"can.bus", "simcan", &c.can_path, "socketcan", &c.can_kernel_url},
+        {"gpio.chip", "simgpio", &c.gpio_path, "", nullptr},
+        {"camera.device", "simcam", &c.camera_path, "v4l2", &c.camera_kernel_url},
+        {"usb.hid", "hidsock", &c.hid_path, "hidg", &c.hid_kernel_url},
     };
     for (const UrlKey& u : urls) {
         auto url = get_string(root, f, u.key, true);
         if (!url) return url.status();
+        if (!u.kernel_scheme.empty() && url->rfind(std::string(u.kernel_scheme) + ":", 0) == 0) {
+            if (url->size() == u.kernel_scheme.size() + 1)
+                return invalid(f, u.key, "'" + *url + "' names no device");
+            *u.kernel_out = *url;
+            continue;
+        }
         auto path = sim_path(*url, u.scheme, f, u.key, base);
         if (!path) return path.status();
         *u.out = *path;

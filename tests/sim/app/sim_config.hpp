@@ -19,7 +19,12 @@ struct SimConfig {
     std::string gpio_path;    // simgpio socket
     std::string camera_path;  // simcam socket
     std::string hid_path;     // hidsock socket
-    std::string ctl_path;     // control socket
+    // Devices the kernel provides instead (boards/sim-kernel): the URL, and
+    // the simulator path above is then empty.
+    std::string can_kernel_url;     // socketcan:IFACE: the virtual drive joins that bus
+    std::string camera_kernel_url;  // v4l2:PATH: the kernel's camera (vivid); no simulated camera
+    std::string hid_kernel_url;     // hidg:PATH: the USB gadget; no simulated HID link
+    std::string ctl_path;           // control socket
     std::string modbus_tcp_host = "127.0.0.1";
     std::uint16_t modbus_tcp_port = 0;  // 0: pick a free port
     std::string modbus_rtu_link;        // symlink to the pty slave the firmware opens
@@ -51,9 +56,10 @@ drivers::Expected<std::string> expand_env(std::string_view text, std::string_vie
 
 // Reads `board_file`. Device URLs must use the simulator schemes (simcan:,
 // simgpio:, simcam:, hidsock:, rtu: for Modbus) — another scheme means the
-// file is not a simulated board. Errors (kInvalidArgument / kNotFound), each
-// naming the file and the key: unreadable file, TOML syntax (with line and
-// column), a missing or mistyped key, a wrong scheme, a value out of range.
+// file is not a simulated board — except that can.bus may be socketcan:,
+// camera.device v4l2: and usb.hid hidg: (the kernel-in-the-loop board). Errors (kInvalidArgument /
+// kNotFound), each naming the file and the key: unreadable file, TOML syntax (with line and column), a
+// missing or mistyped key, a wrong scheme, a value out of range.
 drivers::Expected<SimConfig> load_sim_config(const std::string& board_file);
 
 // "HOST:PORT" (HOST must be a loopback address). Errors name `what`.

@@ -6,7 +6,8 @@
 //   - SO_TIMESTAMPNS: the kernel stamps each frame at reception with
 //     CLOCK_REALTIME; we convert it to CLOCK_MONOTONIC right after recvmsg()
 //     (realtime_to_monotonic_us) so it compares with camera and GPIO times.
-//     SIOCGSTAMP is not used (racy after the read).
+//     SIOCGSTAMP is not used (racy after the read). One bus's stamps never
+//     decrease (the conversion's own jitter is clamped).
 //   - SO_RXQ_OVFL: frames the socket queue dropped are counted in rx_dropped;
 //   - exact-id filters with CAN_EFF_FLAG|CAN_RTR_FLAG in the mask (a mask of
 //     0x7FF alone also passes extended frames), so SYNC (0x080) and EMCY

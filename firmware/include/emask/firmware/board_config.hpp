@@ -96,6 +96,15 @@ struct BoardUsbConfig {
     protocol::hid::ReportSize report_size = protocol::hid::ReportSize::kHighSpeed;
 };
 
+// How the daemon runs on its board ([daemon]).
+struct BoardDaemonConfig {
+    // SCHED_FIFO priority of the whole daemon (every thread inherits it),
+    // 1..99; 0 = the normal time-sharing scheduler. A loaded board keeps the
+    // frame path's latency bounded with it (docs/firmware-config.md); it
+    // needs RLIMIT_RTPRIO (LimitRTPRIO= in emaskd.service) or CAP_SYS_NICE.
+    std::uint8_t realtime_priority = 0;
+};
+
 struct BoardStorageConfig {
     std::string path;                             // session folder; relative: to the board folder
     std::uint64_t max_bytes = 0;                  // all sessions together (storage.max_mb)
@@ -140,6 +149,7 @@ struct BoardConfig {
     BoardCanConfig can;
     BoardUsbConfig usb;
     BoardStorageConfig storage;
+    BoardDaemonConfig daemon;
     BoardLimits limits;
     BoardCalibration calibration;
     bool simulated = false;  // the file has a [sim] table (read by emask-sim only)

@@ -5,10 +5,15 @@
 //
 // Exit codes: 0 clean stop (or check passed), 1 a device failed (or check
 // failed), 2 the board config is invalid (the daemon refuses to start).
+#include <sched.h>
 #include <systemd/sd-daemon.h>
+
 #include <CLI/CLI.hpp>
+#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <string>
 
 #include "daemon/common/log.hpp"
 #include "daemon/core/daemon.hpp"
@@ -19,6 +24,30 @@ namespace {
 
 constexpr int kExitDevice = 1;
 constexpr int kExitConfig = 2;
+
+// [daemon].realtime_priority: SCHED_FIFO for the whole process, before any
+// thread starts, so that every thread (the frame path, the HID service, the
+// workers) inherits it. Refused (no RLIMIT_RTPRIO, no CAP_SYS_NICE), the
+// daemon runs on with the normal scheduler and says how to allow it.
+void apply_realtime_priority(int priority) {
+    namespace fw = emask::firmware;
+    if (priority <= 0) return;
+    sched_param p{};
+    p.sched_priority = priority;
+    if (::sched_setscheduler(0, SCHED_FIFO, &p) == 0) {
+        fw::daemon::log_info("realtime_priority",
+                             {{"policy", "SCHED_FIFO"}, {"priority", std::to_string(priority)}});
+        return;
+    }
+    const int err = errno;
+    fw::daemon::log_warning(
+        "realtime_priority_refused",
+        {{"priority", std::to_string(priority)},
+         {"error", std::strerror(err)},
+         {"hint",
+          "daemon.realtime_priority needs LimitRTPRIO= in emaskd.service or CAP_SYS_NICE; "
+          "running with the normal scheduler"}});
+}
 
 }  // namespace
 
@@ -43,6 +72,8 @@ int main(int argc, char** argv) {
         std::printf("%s", fw::describe(config.value()).c_str());
         return fw::daemon::check_devices(config.value(), stdout);
     }
+
+    apply_realtime_priority(config.value().daemon.realtime_priority);
 
     fw::daemon::DaemonOptions options;
     options.firmware_version = EMASK_VERSION;

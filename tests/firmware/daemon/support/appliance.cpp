@@ -28,14 +28,18 @@ std::string describe(const ph::Status& status) {
 }
 
 drivers::Expected<std::unique_ptr<Appliance>> Appliance::start(const ApplianceOptions& options) {
-    auto sim = sim::testing::SimProcess::start(options.sim_args);
+    sim::testing::SimProcess::Options sim_options;
+    if (!options.board.empty()) sim_options.board = options.board;
+    sim_options.args = options.sim_args;
+    sim_options.ready_timeout = options.sim_ready_timeout;
+    auto sim = sim::testing::SimProcess::start(sim_options);
     if (!sim) return Status(sim.status().code(), "emask-sim: " + sim.status().message());
     std::unique_ptr<Appliance> app(new Appliance(std::move(*sim)));
     app->options_ = options;
     auto daemon = DaemonProcess::start(app->daemon_options());
     if (!daemon) return Status(daemon.status().code(), "emaskd: " + daemon.status().message());
     app->daemon.emplace(std::move(*daemon));
-    auto client = DeviceClient::connect("hidsock:" + app->sim.endpoint("hid"), options.connect_timeout);
+    auto client = DeviceClient::connect(app->host_url(), options.connect_timeout);
     if (!client) return Status(client.status().code(), client.status().message() + "\n" + app->diagnostics());
     app->client.emplace(std::move(*client));
     if (options.idle_timeout.count() > 0) {
@@ -55,7 +59,7 @@ Appliance::~Appliance() {
 
 DaemonProcess::Options Appliance::daemon_options() const {
     DaemonProcess::Options o;
-    o.board = EMASK_SIM_BOARD_FILE;
+    o.board = options_.board.empty() ? std::string(EMASK_SIM_BOARD_FILE) : options_.board;
     o.env["EMASK_SIM_DIR"] = sim.dir();
     o.args = options_.daemon_args;
     return o;
@@ -68,7 +72,7 @@ Status Appliance::restart_daemon(std::chrono::milliseconds idle_timeout) {
     if (!started) return Status(started.status().code(), "emaskd: " + started.status().message());
     daemon.emplace(std::move(*started));
     if (!client) {
-        auto c = DeviceClient::connect("hidsock:" + sim.endpoint("hid"), options_.connect_timeout);
+        auto c = DeviceClient::connect(host_url(), options_.connect_timeout);
         if (!c) return Status(c.status().code(), c.status().message() + "\n" + diagnostics());
         client.emplace(std::move(*c));
     }
@@ -78,6 +82,10 @@ Status Appliance::restart_daemon(std::chrono::milliseconds idle_timeout) {
         return Status(idle.status().code(), "restarted emaskd did not reach Idle: " +
                                                 idle.status().message() + "\n" + diagnostics());
     return Status::ok();
+}
+
+std::string Appliance::host_url() const {
+    return options_.host_url.empty() ? "hidsock:" + sim.endpoint("hid") : options_.host_url;
 }
 
 Status Appliance::ctl(const std::string& command) const {

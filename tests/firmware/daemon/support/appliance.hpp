@@ -21,8 +21,15 @@
 namespace emask::firmware::daemon::testing {
 
 struct ApplianceOptions {
-    std::vector<std::string> sim_args;     // e.g. {"--fault", "camera.drop=5"}
-    std::vector<std::string> daemon_args;  // more emaskd arguments
+    // The board both processes read; empty: boards/sim/board.toml. Another
+    // board (boards/sim-kernel) may have real kernel devices in it.
+    std::string board;
+    // The host end's URL; empty: the simulator's hidsock link. On the
+    // kernel-in-the-loop board: hidapi:1209:e4a5[:SERIAL].
+    std::string host_url;
+    std::vector<std::string> sim_args;                   // e.g. {"--fault", "camera.drop=5"}
+    std::vector<std::string> daemon_args;                // more emaskd arguments
+    std::chrono::milliseconds sim_ready_timeout{20000};  // the simulator's endpoints up
     std::chrono::milliseconds connect_timeout{20000};
     std::chrono::milliseconds idle_timeout{20000};  // 0: do not wait for Idle
 };
@@ -44,6 +51,8 @@ public:
     // Starts emaskd again (after kill9 or stop) and waits for Idle; the
     // client reconnects by itself. Errors as start().
     drivers::Status restart_daemon(std::chrono::milliseconds idle_timeout = std::chrono::milliseconds(20000));
+    // The URL the client connects to (options.host_url or the hidsock link).
+    std::string host_url() const;
     // The truth folder of the simulator.
     std::string truth_dir() const { return sim.endpoint("truth_dir"); }
     // Sends a sim control command; the error names the command.

@@ -57,6 +57,52 @@ TEST_F(SimConfigTest, ReadsTheSimulatorUrlsRelativeToTheBoardFile) {
     EXPECT_EQ(c->scene, "tracking");
 }
 
+// The kernel-in-the-loop board (boards/sim-kernel): three devices may be the
+// kernel's, kept as URLs, with no simulator socket for them; a kernel scheme
+// on another key, or with no device, is still refused.
+TEST_F(SimConfigTest, KernelDevicesAreKeptAsUrlsOnlyWhereTheKernelCanStandIn) {
+    std::string text = minimal();
+    text.replace(text.find("\"simcam:run/cam.sock\""), 21, "\"v4l2:/dev/video0\"");
+    text.replace(text.find("\"simcan:run/can.sock\""), 21, "\"socketcan:vcan0\"");
+    text.replace(text.find("\"hidsock:run/hid.sock:64\""), 25, "\"hidg:/dev/hidg0:1024\"");
+    auto c = load_sim_config(write(text));
+    ASSERT_TRUE(c) << c.status().message();
+    EXPECT_EQ(c->camera_kernel_url, "v4l2:/dev/video0");
+    EXPECT_EQ(c->can_kernel_url, "socketcan:vcan0");
+    EXPECT_EQ(c->hid_kernel_url, "hidg:/dev/hidg0:1024");
+    EXPECT_TRUE(c->camera_path.empty());
+    EXPECT_TRUE(c->can_path.empty());
+    EXPECT_TRUE(c->hid_path.empty());
+    EXPECT_EQ(c->gpio_path, "/abs/gpio.sock");  // still the simulator's
+
+    auto plain = load_sim_config(write(minimal()));
+    ASSERT_TRUE(plain) << plain.status().message();
+    EXPECT_TRUE(plain->can_kernel_url.empty());
+    EXPECT_TRUE(plain->camera_kernel_url.empty());
+    EXPECT_TRUE(plain->hid_kernel_url.empty());
+
+    std::string gpio = minimal();
+    gpio.replace(gpio.find("\"simgpio:/abs/gpio.sock\""), 24, "\"gpiod:gpiochip0\"");
+    auto refused = load_sim_config(write(gpio));
+    ASSERT_FALSE(refused);
+    EXPECT_NE(refused.status().message().find("gpio.chip"), std::string::npos) << refused.status().message();
+
+    std::string empty = minimal();
+    empty.replace(empty.find("\"simcan:run/can.sock\""), 21, "\"socketcan:\"");
+    auto no_device = load_sim_config(write(empty));
+    ASSERT_FALSE(no_device);
+    EXPECT_NE(no_device.status().message().find("names no device"), std::string::npos)
+        << no_device.status().message();
+}
+
+TEST_F(SimConfigTest, TheShippedKernelBoardLoads) {
+    auto c = load_sim_config(EMASK_SOURCE_DIR "/boards/sim-kernel/board.toml");
+    ASSERT_TRUE(c) << c.status().message();
+    EXPECT_EQ(c->can_kernel_url, "socketcan:vcan0");
+    EXPECT_EQ(c->hid_kernel_url, "hidg:/dev/hidg0:1024");
+    EXPECT_EQ(c->camera_kernel_url, "v4l2:/dev/video0");
+}
+
 TEST_F(SimConfigTest, TheShippedSimBoardLoads) {
     ::setenv("EMASK_SIM_DIR", "/tmp/emask-simcfg-shipped", 1);
     auto c = load_sim_config(std::string(EMASK_SOURCE_DIR) + "/boards/sim/board.toml");
@@ -78,7 +124,7 @@ TEST_F(SimConfigTest, ErrorsNameTheFileAndTheKey) {
         text.replace(text.find("\"simcam:run/cam.sock\""), 21, value);
         return text;
     };
-    std::string m = message(with_camera("\"v4l2:/dev/video0\""));
+    std::string m = message(with_camera("\"libcamera:0\""));
     EXPECT_NE(m.find("board.toml: camera.device"), std::string::npos) << m;
     EXPECT_NE(m.find("not a simulator URL"), std::string::npos) << m;
     m = message(minimal("scene = \"moon\"\n"));
