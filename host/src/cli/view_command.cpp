@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -87,7 +88,12 @@ void reexec_under_xvfb(int width_px, int height_px) {
     if (std::getenv("EMASK_VIEW_UNDER_XVFB") != nullptr || !on_path("xvfb-run")) return;
     std::vector<std::string> self = own_arguments();
     if (self.empty()) return;
-    self[0] = "/proc/self/exe";
+    // The real path: /proc/self/exe, read by the xvfb-run script, would be
+    // the shell that runs it.
+    std::error_code ec;
+    const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+    if (ec || exe.empty()) return;
+    self[0] = exe.string();
     const std::string screen = "-screen 0 " + std::to_string(std::max(width_px, 1280)) + "x" +
                                std::to_string(std::max(height_px, 800)) + "x24";
     std::vector<std::string> args = {"xvfb-run", "-a", "-s", screen};
