@@ -20,8 +20,7 @@ SequenceTracker::Step SequenceTracker::next(std::uint32_t raw) noexcept {
     }
     const std::uint32_t delta = raw - last_raw_;  // modulo 2^32: wraps cleanly
     last_raw_ = raw;
-    if (delta == 0) return {sequence_, 0};
-    if (delta <= std::numeric_limits<std::uint32_t>::max() / 2U) {
+    if (delta != 0 && delta <= std::numeric_limits<std::uint32_t>::max() / 2U) {
         sequence_ += delta;
         return {sequence_, delta - 1U};
     }

@@ -29,9 +29,11 @@ MonotonicUs mid_exposure_us(const StampedExposure& stamp) noexcept;
 //  - The first frame after reset() counts no drops: drivers differ in
 //    whether their counter restarts at 0 on stream start, so inventing drops
 //    there would be a lie.
-//  - A repeat of the previous number counts nothing (delivered twice).
-//  - A counter that jumps backwards (driver restart) is resynchronised and
-//    counted in resyncs(), not as drops.
+//  - Every frame gets a sequence above the previous one: each dequeued
+//    buffer is a new capture. A counter that repeats its previous number
+//    (vivid restarts its count at 0 when its thread resynchronises, seen
+//    under load in the kernel tier) or jumps backwards (a driver restart) is
+//    resynchronised and counted in resyncs(), not as drops.
 class SequenceTracker {
 public:
     struct Step {

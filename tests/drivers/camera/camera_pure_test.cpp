@@ -244,13 +244,17 @@ TEST(CameraSequenceTracker, GapsRepeatsWrapAndRestart) {
     s = t.next(9);
     EXPECT_EQ(s.sequence, 9U);
     EXPECT_EQ(s.dropped_before, 2U);
-    s = t.next(9);  // repeat
-    EXPECT_EQ(s.sequence, 9U);
+    s = t.next(9);  // repeat: a new capture from a counter that restarted there
+    EXPECT_EQ(s.sequence, 10U);
     EXPECT_EQ(s.dropped_before, 0U);
+    EXPECT_EQ(t.resyncs(), 1U);
     s = t.next(3);  // backwards: resync, not a huge drop
     EXPECT_EQ(s.dropped_before, 0U);
-    EXPECT_EQ(s.sequence, 10U);
-    EXPECT_EQ(t.resyncs(), 1U);
+    EXPECT_EQ(s.sequence, 11U);
+    EXPECT_EQ(t.resyncs(), 2U);
+    s = t.next(4);  // and on from the new count
+    EXPECT_EQ(s.sequence, 12U);
+    EXPECT_EQ(s.dropped_before, 0U);
     SequenceTracker w;
     (void)w.next(0xfffffffeU);
     s = w.next(1);  // across the 32-bit wrap: ...ffff, 0 were lost

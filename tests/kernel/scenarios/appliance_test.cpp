@@ -76,10 +76,12 @@ protected:
     // Every test leaves the appliance Idle and fault-free.
     void TearDown() override {
         if (scenario_ == nullptr) return;
-        auto idle = s().wait_status_json(
-            [](const nlohmann::json& j) {
-                return j.value("state", "") == "idle" && j.value("fault_bits", 1U) == 0;
-            },
+        // Through an in-process client: under emulation every `emask` run
+        // spends seconds loading its libraries over 9p.
+        auto c = s().host_client(60s);
+        ASSERT_TRUE(c) << c.status().message();
+        auto idle = c->wait_status(
+            [](const ph::Status& st) { return st.state == ph::DaemonState::kIdle && st.fault_bits == 0; },
             30s);
         EXPECT_TRUE(idle) << "the appliance is not Idle after the test: " << idle.status().message() << "\n"
                           << s().diagnostics();
@@ -116,14 +118,20 @@ TEST_F(KernelAppliance, DevicesFindsTheApplianceByVidPidThroughUsbhidAndStatusAn
     for (const auto& d : list) serials.insert(d.value("serial", ""));
     EXPECT_EQ(serials.count(kernel_serial()), 1U) << devices.out;
 
-    auto status = s().status_json();
-    ASSERT_TRUE(status) << status.status().message();
-    EXPECT_EQ(status->value("state", ""), "idle") << status->dump();
+    // `emask status` as a user runs it (a minute: under emulation the CLI
+    // loads its libraries over 9p).
+    const CliResult status = s().cli({"status", "--json"}, 60s);
+    ASSERT_EQ(status.exit_code, 0) << status.describe();
+    auto j = nlohmann::json::parse(status.out, nullptr, false);
+    ASSERT_TRUE(j.is_object()) << status.out;
+    EXPECT_EQ(j.value("state", ""), "idle") << status.out;
+    EXPECT_EQ(j.value("board", ""), "sim-kernel") << status.out;
 }
 
 TEST_F(KernelAppliance, AFullScanSessionCrossesTheRealUsbStackAndIsPulledWhole) {
     const std::string out = fresh_dir("scan");
-    const CliResult r = s().cli({"scan", "--out", out, "--timeout-s", "240", "--json"}, 300s);
+    const CliResult r = s().cli(
+        {"scan", "--out", out, "--columns", "1024", "--speed", "72", "--timeout-s", "240", "--json"}, 300s);
     ASSERT_EQ(r.exit_code, 0) << r.describe() << "\n" << s().diagnostics();
     auto pulled = e2e::check_pulled_session(out);
     ASSERT_TRUE(pulled) << pulled.status().message();
@@ -289,12 +297,22 @@ TEST_F(KernelAppliance, UnbindingTheUdcMidTrackingIsSurvivedCountedAndLosesNoRec
 
 TEST_F(KernelAppliance, Vcan0GoingDownMidScanLatchesTheDriveFaultKeepsTheDataAndClearsOnceItIsBack) {
     const std::string out = fresh_dir("can-fault");
-    auto scan = s().spawn({"scan", "--out", out, "--timeout-s", "240"});
+    auto scan = s().spawn({"scan", "--out", out, "--columns", "1024", "--speed", "72", "--timeout-s", "240"});
     ASSERT_TRUE(scan) << scan.status().message();
-    auto scanning = s().wait_status_json(
-        [](const nlohmann::json& j) { return j.value("state", "") == "scanning"; }, 120s, 500ms);
-    ASSERT_TRUE(scanning) << scanning.status().message() << "\n" << s().diagnostics();
-    std::this_thread::sleep_for(3s);  // into the turn
+    // Into the turn: the CLI's own progress line says the capture runs (a
+    // status poll through a second CLI takes seconds under emulation, by
+    // when a 10 s turn may be over).
+    const auto capturing = [&] {
+        const std::string err = scan->err_so_far();
+        for (const char* p : {"scan: 10 %", "scan: 20 %", "scan: 30 %"})
+            if (err.find(p) != std::string::npos) return true;
+        return false;
+    };
+    const auto deadline = std::chrono::steady_clock::now() + 120s;
+    while (!capturing() && scan->running() && std::chrono::steady_clock::now() < deadline)
+        std::this_thread::sleep_for(100ms);
+    ASSERT_TRUE(capturing()) << "the scan never reached 10 %: " << scan->err_so_far() << "\n"
+                             << s().diagnostics();
     ASSERT_TRUE(run_shell("ip link set vcan0 down"));
     const CliResult r = scan->wait(180s);
     ASSERT_TRUE(run_shell("ip link set vcan0 up"));
@@ -307,9 +325,14 @@ TEST_F(KernelAppliance, Vcan0GoingDownMidScanLatchesTheDriveFaultKeepsTheDataAnd
     EXPECT_TRUE(pulled->has("panorama.png")) << "the partial panorama was not kept";
     std::printf("  can fault: incomplete because: %s\n", pulled->incomplete_reason().c_str());
 
-    auto st = s().status_json();
-    ASSERT_TRUE(st) << st.status().message();
-    EXPECT_EQ(st->value("state", ""), "fault") << st->dump();
+    {
+        auto c = s().host_client(60s);
+        ASSERT_TRUE(c) << c.status().message();
+        auto st = c->status();
+        ASSERT_TRUE(st) << st.status().message();
+        EXPECT_EQ(st->state, ph::DaemonState::kFault) << ph::to_string(st->state);
+        EXPECT_NE(st->fault_bits, 0U);
+    }
     // The bus is back: clearing the fault returns the appliance to Idle.
     const CliResult clear = s().cli({"clear-fault", "--all"}, 120s);
     EXPECT_EQ(clear.exit_code, 0) << clear.describe() << "\n" << s().diagnostics();

@@ -39,7 +39,8 @@ using drivers::UniqueFd;
 
 constexpr MonotonicUs kTickPeriodUs = 1000;  // CanNode: tick() at least every 1 ms
 constexpr int kRecordsPerPeerPerRound = 32;  // fairness: one flooding peer cannot starve the rest
-constexpr int kHandshakeTimeoutMs = 500;     // a client has this long to send its Hello
+constexpr int kHandshakeTimeoutMs =
+    2000;  // a client has this long to send its Hello (the accept thread waits, not the bus)
 
 void signal_eventfd(int fd) noexcept {
     const std::uint64_t one = 1;

@@ -40,8 +40,10 @@ struct VirtualGpioOptions {
     // uses one, plus one per open chip); more are refused in the handshake.
     std::uint32_t max_connections = 64;
     // How long one connecting client may take to send its Hello. The
-    // handshake is done on the server thread, so this bounds the stall.
-    int hello_timeout_ms = 100;
+    // handshake is done on the server thread, so this bounds the stall
+    // (only a slow client causes one). 1 s: under emulation (the kernel
+    // tier's guest on a busy machine) a client's Hello took over 100 ms.
+    int hello_timeout_ms = 1000;
 };
 
 struct VirtualGpioStats {
